@@ -1,0 +1,47 @@
+"""Pick a headless OpenGL backend for MuJoCo before mujoco is imported.
+
+MuJoCo reads `MUJOCO_GL` once, when `mujoco` is first imported, so this module must not
+import mujoco and must run first (`scenes/__init__.py` imports it before anything else).
+"""
+
+from __future__ import annotations
+
+import ctypes.util
+import os
+import sys
+
+# Debian packages that provide each backend on this machine kind.
+INSTALL_HINT = {
+    "egl": "apt-get install libegl1 libgl1-mesa-dri libegl-mesa0",
+    "osmesa": "apt-get install libosmesa6",
+}
+
+
+def choose_gl_backend() -> str | None:
+    """Set `MUJOCO_GL` to a backend that can work here; return it (None: nothing found).
+
+    A value the user set is kept. With a display, MuJoCo's default (GLFW) is left alone.
+    Headless, EGL is preferred (hardware or Mesa's software rasteriser), then OSMesa.
+    """
+    chosen = os.environ.get("MUJOCO_GL")
+    if chosen:
+        return chosen
+    if "mujoco" in sys.modules:  # too late to choose; rendering may still work
+        return None
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return None
+    for backend, library in (("egl", "EGL"), ("osmesa", "OSMesa")):
+        if ctypes.util.find_library(library):
+            os.environ["MUJOCO_GL"] = backend
+            if backend == "osmesa":
+                os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+            return backend
+    return None
+
+
+def missing_backend_message() -> str:
+    return (
+        "no headless OpenGL backend for MuJoCo rendering: install EGL "
+        f"({INSTALL_HINT['egl']}) or OSMesa ({INSTALL_HINT['osmesa']}), "
+        "or set MUJOCO_GL to a backend that works here"
+    )

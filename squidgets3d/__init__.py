@@ -1,0 +1,10 @@
+"""squidgets3d: pose articulated MuJoCo characters by drawing strokes in mid-air.
+
+The public names of the core are re-exported here; every other module is private.
+"""
+
+from __future__ import annotations
+
+import scenes as _scenes  # noqa: F401  (chooses the headless GL backend before mujoco loads)
+
+__version__ = "0.1.0"

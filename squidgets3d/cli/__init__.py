@@ -1,0 +1,73 @@
+"""The `squidgets3d` command line: one module per subcommand, registered in `_SUBCOMMANDS`.
+
+Each subcommand module defines `add_parser(subparsers)`, which adds its parser and sets
+`func=run` on it; `run(args) -> int` returns the exit code. Expected problems are raised as
+exceptions of our packages and shown as one line; `--debug` shows the traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+from collections.abc import Sequence
+
+# Subcommand modules under squidgets3d.cli, in the order `--help` lists them.
+_SUBCOMMANDS: tuple[str, ...] = (
+    "scenes_cmd",
+    "render_cmd",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="squidgets3d",
+        description=(
+            "Pose articulated MuJoCo characters by drawing strokes in mid-air. "
+            "Run `squidgets3d COMMAND --help` for the options of one command."
+        ),
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in _SUBCOMMANDS:
+        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.debug else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print("squidgets3d: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # one line for the user; the traceback only on --debug
+        if args.debug:
+            raise
+        from squidgets3d.errors import SquidgetsError
+
+        known = _is_expected(exc) or isinstance(exc, SquidgetsError)
+        kind = "error" if known else f"internal error ({type(exc).__name__})"
+        print(f"squidgets3d {args.command}: {kind}: {exc}", file=sys.stderr)
+        if not known:
+            print("  (run with --debug for the traceback)", file=sys.stderr)
+        return 2 if known else 3
+
+
+def _is_expected(exc: BaseException) -> bool:
+    """Errors our packages raise on purpose, and plain file errors, print as one line."""
+    from constraints.errors import ConstraintError
+    from scenes.errors import SceneError
+    from vr.errors import VRError
+
+    return isinstance(exc, SceneError | ConstraintError | VRError | OSError)
+
+
+if __name__ == "__main__":  # python -m squidgets3d.cli
+    sys.exit(main())
