@@ -13,3 +13,23 @@ class RecordingError(VRError, ValueError):
 
 class RuntimeUnavailable(VRError):
     """No usable OpenXR runtime: says what to install or start."""
+
+
+class MonadoNotFound(RuntimeUnavailable):
+    """Monado (the OpenXR runtime of the headless tests) is missing: says how to install it."""
+
+
+class MonadoStartError(VRError):
+    """monado-service did not start or did not become ready: names the log file to read."""
+
+
+class RemoteDriverError(VRError):
+    """Talking to Monado's remote driver failed (connect, send or a malformed record)."""
+
+
+class RuntimeLost(VRError):
+    """The OpenXR runtime went away mid-session (service stopped, instance or session lost)."""
+
+
+class SessionNotFocused(VRError):
+    """The OpenXR session never reached FOCUSED, so controllers deliver no data: says why."""
