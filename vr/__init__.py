@@ -1,0 +1,9 @@
+from vr.recording import FORMAT_NAME as FORMAT_NAME
+from vr.recording import FORMAT_VERSION as FORMAT_VERSION
+from vr.recording import Recording as Recording
+from vr.recording import RecordingHeader as RecordingHeader
+from vr.recording import RecordingStream as RecordingStream
+from vr.recording import RecordingWriter as RecordingWriter
+from vr.recording import iter_recording as iter_recording
+from vr.recording import read_recording as read_recording
+from vr.recording import write_recording as write_recording

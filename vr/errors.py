@@ -33,3 +33,7 @@ class RuntimeLost(VRError):
 
 class SessionNotFocused(VRError):
     """The OpenXR session never reached FOCUSED, so controllers deliver no data: says why."""
+
+
+class RecordingVersionError(RecordingError):
+    """A recording in a newer format version than this squidgets3d reads."""

@@ -1,0 +1,237 @@
+"""Event lines of format v1: events to JSON objects and back, with every field checked.
+
+A line is one JSON object with `t` (seconds since the start of the recording) and `type`;
+the remaining fields depend on the type (see docs/recording-format.md).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Final
+
+import numpy as np
+
+from squidgets3d.errors import InputError
+from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, InputEvent, Pose
+from vr.recording import _fields as F
+
+CONTROLLER_FIELDS: Final = (
+    "t",
+    "type",
+    "hand",
+    "pos",
+    "quat",
+    "trigger",
+    "squeeze",
+    "buttons",
+    "stick",
+    "valid",
+)
+CONTROLLER_OPTIONAL: Final = ("grip_pos", "grip_quat")
+HEAD_FIELDS: Final = ("t", "type", "pos", "quat", "valid")
+ACTION_FIELDS: Final = ("t", "type", "action", "arg")
+
+EVENT_TYPES: Final = {
+    "action": (ACTION_FIELDS, ()),
+    "controller": (CONTROLLER_FIELDS, CONTROLLER_OPTIONAL),
+    "head": (HEAD_FIELDS, ()),
+}
+"""Event type -> (required fields, optional fields)."""
+
+_UNIT_ROUNDING: Final = 8 * float(np.finfo(float).eps)
+
+
+def encode_event(event: InputEvent) -> dict[str, Any]:
+    """The JSON object of one event line (floats kept exact: `json` writes them by repr)."""
+    if isinstance(event, ControllerSample):
+        line: dict[str, Any] = {
+            "t": event.time,
+            "type": "controller",
+            "hand": event.hand,
+            "pos": event.pose.position.tolist(),
+            "quat": event.pose.orientation.tolist(),
+            "trigger": event.trigger,
+            "squeeze": event.squeeze,
+            "buttons": sorted(event.buttons),
+            "stick": list(event.thumbstick),
+            "valid": event.tracking_valid,
+        }
+        if event.grip_pose is not None:
+            line["grip_pos"] = event.grip_pose.position.tolist()
+            line["grip_quat"] = event.grip_pose.orientation.tolist()
+        return line
+    if isinstance(event, HeadSample):
+        return {
+            "t": event.time,
+            "type": "head",
+            "pos": event.pose.position.tolist(),
+            "quat": event.pose.orientation.tolist(),
+            "valid": event.tracking_valid,
+        }
+    if isinstance(event, ActionEvent):
+        return {"t": event.time, "type": "action", "action": event.action, "arg": event.argument}
+    raise F.FieldError(
+        None,
+        f"cannot record a {type(event).__name__}; expected ControllerSample, HeadSample or "
+        "ActionEvent",
+    )
+
+
+def check_fields(obj: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """Validate a decoded event line; returns (type, checked and converted fields).
+
+    Raises `FieldError` for a missing, unknown or invalid field; never builds an event.
+    """
+    kind = obj.get("type")
+    if not isinstance(kind, str) or kind not in EVENT_TYPES:
+        raise F.FieldError(
+            "type",
+            f"unknown event type {F.show(kind)}; known: {', '.join(sorted(EVENT_TYPES))}",
+        )
+    required, optional = EVENT_TYPES[kind]
+    for name in obj:
+        if name not in required and name not in optional:
+            known = ", ".join(sorted(required + optional))
+            raise F.FieldError(name, f"unknown field for a {kind} event; known: {known}")
+    for name in required:
+        if name not in obj:
+            raise F.FieldError(name, f"missing; a {kind} event needs {', '.join(required)}")
+    out: dict[str, Any] = {"t": F.time(obj["t"])}
+    if kind == "controller":
+        out["hand"] = F.hand(obj["hand"])
+        out["pos"] = F.position(obj["pos"], "pos")
+        out["quat"] = F.quaternion(obj["quat"], "quat")
+        out["trigger"] = F.unit_interval(obj["trigger"], "trigger")
+        out["squeeze"] = F.unit_interval(obj["squeeze"], "squeeze")
+        out["buttons"] = F.buttons(obj["buttons"])
+        out["stick"] = F.stick(obj["stick"])
+        out["valid"] = F.boolean(obj["valid"], "valid")
+        has_pos, has_quat = "grip_pos" in obj, "grip_quat" in obj
+        if has_pos != has_quat:
+            given, absent = ("grip_pos", "grip_quat") if has_pos else ("grip_quat", "grip_pos")
+            raise F.FieldError(absent, f"missing; {given} and {absent} come together or not at all")
+        if has_pos:
+            out["grip_pos"] = F.position(obj["grip_pos"], "grip_pos")
+            out["grip_quat"] = F.quaternion(obj["grip_quat"], "grip_quat")
+    elif kind == "head":
+        out["pos"] = F.position(obj["pos"], "pos")
+        out["quat"] = F.quaternion(obj["quat"], "quat")
+        out["valid"] = F.boolean(obj["valid"], "valid")
+    else:
+        out["action"] = F.action(obj["action"])
+        out["arg"] = F.action_argument(out["action"], obj["arg"])
+    return kind, out
+
+
+def exact_pose(position: list[float], quat: list[float]) -> Pose:
+    """A `Pose` through its validating constructor that keeps a unit quaternion bit for bit.
+
+    `Pose` divides the orientation by its norm, and q / |q| is not idempotent in floating
+    point: about 1.6 % of already-normalised quaternions move by an ulp when normalised
+    again, which would break bit-exact replay of recorded poses. A recorded quaternion that
+    is unit to within a few ulps is therefore kept exactly as recorded; any other is left
+    as `Pose` normalised it. (Remove once `Pose` keeps unit quaternions unchanged.)
+    """
+    pose = Pose(position, quat)
+    normalised = pose.orientation.tolist()
+    if normalised != quat and max(abs(a - b) for a, b in zip(normalised, quat, strict=True)) <= (
+        _UNIT_ROUNDING
+    ):
+        kept = np.array(quat, dtype=float)
+        kept.setflags(write=False)
+        object.__setattr__(pose, "orientation", kept)
+    return pose
+
+
+def build_event(kind: str, fields: dict[str, Any]) -> InputEvent:
+    """The event for fields checked by `check_fields`, through the `squidgets3d.events`
+    constructors (their `InputError` becomes a `FieldError` on the line as a whole)."""
+    try:
+        if kind == "controller":
+            grip = None
+            if "grip_pos" in fields:
+                grip = exact_pose(fields["grip_pos"], fields["grip_quat"])
+            return ControllerSample(
+                time=fields["t"],
+                hand=fields["hand"],
+                pose=exact_pose(fields["pos"], fields["quat"]),
+                trigger=fields["trigger"],
+                squeeze=fields["squeeze"],
+                buttons=fields["buttons"],
+                thumbstick=(fields["stick"][0], fields["stick"][1]),
+                tracking_valid=fields["valid"],
+                grip_pose=grip,
+            )
+        if kind == "head":
+            return HeadSample(
+                time=fields["t"],
+                pose=exact_pose(fields["pos"], fields["quat"]),
+                tracking_valid=fields["valid"],
+            )
+        return ActionEvent(time=fields["t"], action=fields["action"], argument=fields["arg"])
+    except InputError as exc:
+        raise F.FieldError(None, f"invalid {kind} event: {exc}") from exc
+
+
+class _ConstantRefused(Exception):
+    pass
+
+
+class _DuplicateField(Exception):
+    pass
+
+
+def _refuse_constant(token: str) -> Any:
+    raise _ConstantRefused(token)
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    obj = dict(pairs)
+    if len(obj) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateField(key)
+            seen.add(key)
+    return obj
+
+
+class Truncated(Exception):
+    """The line is not valid JSON (or not valid UTF-8): maybe a truncated last line."""
+
+
+def parse_line(raw: bytes) -> dict[str, Any]:
+    """Decode one line (bytes without its newline) into a JSON object.
+
+    Raises `Truncated` when the bytes are not valid UTF-8 or not valid JSON (the caller
+    decides whether that is a truncated last line or an error), `FieldError` otherwise.
+    """
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise Truncated(f"not valid UTF-8 at byte {exc.start + 1}") from exc
+    if not text.strip():
+        raise F.FieldError(None, "empty line; every line must be one JSON object")
+    try:
+        obj = json.loads(text, parse_constant=_refuse_constant, object_pairs_hook=_no_duplicates)
+    except _ConstantRefused as exc:
+        raise F.FieldError(
+            None, f"{exc.args[0]} is not a valid number here; recordings hold finite numbers only"
+        ) from None
+    except _DuplicateField as exc:
+        raise F.FieldError(exc.args[0], "given twice in one line") from None
+    except json.JSONDecodeError as exc:
+        raise Truncated(f"invalid JSON: {exc.msg} at column {exc.colno}") from None
+    except RecursionError:
+        raise F.FieldError(None, "JSON nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer with thousands of digits
+        raise F.FieldError(None, f"invalid JSON value: {exc}") from None
+    if not isinstance(obj, dict):
+        raise F.FieldError(None, f"expected a JSON object, got {F.show(obj)}")
+    return obj
+
+
+def dump_line(obj: dict[str, Any]) -> bytes:
+    """One compact JSON line with its newline; floats by repr, so they read back bit-exact."""
+    text = json.dumps(obj, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+    return text.encode("utf-8") + b"\n"
