@@ -118,6 +118,22 @@ def test_a_renormalised_quaternion_is_kept_bit_for_bit(tmp_path: Path) -> None:
     assert read_recording(path).events == events
 
 
+def test_the_documented_example_reads(tmp_path: Path) -> None:
+    doc = Path(__file__).parents[2] / "docs" / "recording-format.md"
+    example = doc.read_text().split("## Example")[1].split("```")[1].strip()
+    path = write_file(tmp_path, *example.splitlines())
+    rec = read_recording(path)
+    assert rec.header.profile == "/interaction_profiles/valve/index_controller"
+    assert [type(e).__name__ for e in rec.events] == [
+        "HeadSample",
+        "ActionEvent",
+        "ControllerSample",
+        "ControllerSample",
+        "ControllerSample",
+        "ActionEvent",
+    ]
+
+
 def test_example_file_layout(tmp_path: Path) -> None:
     path = tmp_path / "rec.jsonl"
     header = RecordingHeader(

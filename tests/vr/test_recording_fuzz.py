@@ -218,10 +218,7 @@ def test_timestamps_changed_at_random(events: list, which: int, time: Any) -> No
     obj = json.loads(lines[i])
     obj["t"] = time
     lines[i] = as_json(obj)
-    try:
-        rec = assert_handled(("\n".join(lines) + "\n").encode())
-    except AssertionError:
-        raise
+    rec = assert_handled(("\n".join(lines) + "\n").encode())
     if rec is None:
         return
     assert rec.events[i - 1].time == float(time)
