@@ -1,7 +1,28 @@
-"""Scenes: MJCF characters and props, their squidget definitions, a registry, a loader."""
+"""Scenes: MJCF characters and props, their squidget definitions, a registry, a loader.
+
+import scenes
+scene = scenes.load("axe_chopper")      # registered scene, reset to its default keyframe
+other = scenes.load_mjcf("humanoid.xml")  # any MJCF; groups derived from its tree
+"""
 
 from __future__ import annotations
 
 from scenes._gl_backend import choose_gl_backend as _choose_gl_backend
 
-_choose_gl_backend()
+_choose_gl_backend()  # before mujoco is imported anywhere: MuJoCo reads MUJOCO_GL once
+
+from scenes._definition import AttributeGroup as AttributeGroup  # noqa: E402
+from scenes._definition import CanvasSpec as CanvasSpec  # noqa: E402
+from scenes._definition import ConstraintSpec as ConstraintSpec  # noqa: E402
+from scenes._definition import CurvePointSpec as CurvePointSpec  # noqa: E402
+from scenes._definition import RigCurveSpec as RigCurveSpec  # noqa: E402
+from scenes._definition import SquidgetDefinition as SquidgetDefinition  # noqa: E402
+from scenes._registry import available as available  # noqa: E402
+from scenes._registry import load as load  # noqa: E402
+from scenes._registry import load_mjcf as load_mjcf  # noqa: E402
+from scenes._scene import JointInfo as JointInfo  # noqa: E402
+from scenes._scene import Scene as Scene  # noqa: E402
+from scenes.errors import SceneError as SceneError  # noqa: E402
+from scenes.errors import SceneLoadError as SceneLoadError  # noqa: E402
+from scenes.errors import SceneValueError as SceneValueError  # noqa: E402
+from scenes.errors import UnknownSceneError as UnknownSceneError  # noqa: E402

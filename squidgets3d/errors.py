@@ -9,3 +9,11 @@ class SquidgetsError(Exception):
 
 class InputError(SquidgetsError, ValueError):
     """An argument or input file is malformed; the message names it and what is valid."""
+
+
+class MatchInputError(InputError):
+    """An argument of curve matching is malformed (the message names the argument)."""
+
+
+class MidairStrokeDataError(InputError):
+    """A file of the shared mid-air stroke data is missing or malformed (names file and line)."""
