@@ -183,21 +183,31 @@ def test_writer_flushes_every_line(tmp_path: Path) -> None:
 def test_writer_fsyncs_at_most_every_interval(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import time
+    from types import SimpleNamespace
 
-    calls: list[float] = []
+    from vr.recording import _writer
+
+    now = [0.0]
+
+    def clock() -> float:  # 50 ms pass between any two readings of the clock
+        now[0] += 0.05
+        return now[0]
+
+    synced: list[float] = []
     real_fsync = os.fsync
-    monkeypatch.setattr(os, "fsync", lambda fd: (calls.append(time.monotonic()), real_fsync(fd)))
+    monkeypatch.setattr(_writer, "time", SimpleNamespace(monotonic=clock))
+    monkeypatch.setattr(os, "fsync", lambda fd: (synced.append(now[0]), real_fsync(fd)))
     with RecordingWriter(tmp_path / "a.jsonl", HEADER) as writer:
-        for i in range(2000):
+        for i in range(100):
             writer.write(sample(i * 1e-3))
-        during = calls[1:]
-    assert all(b - a >= 0.2 for a, b in zip(calls, during, strict=False))
-    calls.clear()
+        while_writing = list(synced)
+    gaps = np.diff(while_writing)
+    assert len(while_writing) > 10 and np.all(gaps >= 0.2 - 1e-9), gaps
+    synced.clear()
     with RecordingWriter(tmp_path / "b.jsonl", HEADER, fsync_interval=0) as writer:
         for i in range(5):
             writer.write(sample(float(i)))
-    assert len(calls) == 1 + 5 + 1  # header, every line, close
+    assert len(synced) == 1 + 5 + 1  # header, every line, close
 
 
 def test_writer_rejects_what_the_format_cannot_hold(tmp_path: Path) -> None:
@@ -216,6 +226,8 @@ def test_writer_rejects_what_the_format_cannot_hold(tmp_path: Path) -> None:
             writer.write(HeadSample(time=2.0, pose=Pose([1e300, 0, 0])))
         with pytest.raises(RecordingError, match=r"field 'arg': action \"undo\" takes no"):
             writer.write(ActionEvent(time=2.0, action="undo", argument="twice"))
+        with pytest.raises(RecordingError, match=r"field 'grip_pos': expected grip_pose to be"):
+            writer.write(sample(2.0, grip_pose=(0.0, 0.0, 1.0)))
         with pytest.raises(RecordingError, match=r"cannot record a str"):
             writer.write("undo")  # type: ignore[arg-type]
         writer.write(sample(1.5))  # a refused event leaves no trace and breaks nothing
@@ -608,3 +620,11 @@ def test_hundred_thousand_samples(tmp_path: Path) -> None:
     assert len(rec.events) == 100_000
     assert rec.events[-1].time == 99_999 / 90
     assert rec.events[-1].trigger == 0.99
+
+
+def test_recording_modules_do_not_import_openxr() -> None:
+    import subprocess
+    import sys
+
+    code = "import sys, vr, vr.recording; assert 'xr' not in sys.modules, 'xr imported'"
+    subprocess.run([sys.executable, "-c", code], check=True)

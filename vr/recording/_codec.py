@@ -57,6 +57,12 @@ def encode_event(event: InputEvent) -> dict[str, Any]:
             "valid": event.tracking_valid,
         }
         if event.grip_pose is not None:
+            if not isinstance(event.grip_pose, Pose):  # ControllerSample does not check it
+                raise F.FieldError(
+                    "grip_pos",
+                    "expected grip_pose to be a Pose or None, "
+                    f"got {type(event.grip_pose).__name__}",
+                )
             line["grip_pos"] = event.grip_pose.position.tolist()
             line["grip_quat"] = event.grip_pose.orientation.tolist()
         return line
