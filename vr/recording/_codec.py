@@ -138,7 +138,7 @@ def exact_pose(position: list[float], quat: list[float]) -> Pose:
     is unit to within a few ulps is therefore kept exactly as recorded; any other is left
     as `Pose` normalised it. (Remove once `Pose` keeps unit quaternions unchanged.)
     """
-    pose = Pose(position, quat)
+    pose = Pose(position, quat)  # type: ignore[arg-type]  # Pose takes array-likes
     normalised = pose.orientation.tolist()
     if normalised != quat and max(abs(a - b) for a, b in zip(normalised, quat, strict=True)) <= (
         _UNIT_ROUNDING
