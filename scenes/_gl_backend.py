@@ -45,3 +45,32 @@ def missing_backend_message() -> str:
         f"({INSTALL_HINT['egl']}) or OSMesa ({INSTALL_HINT['osmesa']}), "
         "or set MUJOCO_GL to a backend that works here"
     )
+
+
+def ensure_headless_context() -> None:
+    """Late fallback when mujoco was imported before us without `MUJOCO_GL`, headless.
+
+    MuJoCo then picked GLFW, which cannot work without a display. Point MuJoCo's renderer at
+    the EGL (or OSMesa) context class instead; both set up PyOpenGL's platform on import.
+    """
+    if os.environ.get("MUJOCO_GL") not in (None, "", "egl", "osmesa"):
+        return  # the user chose a backend: keep it
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return
+    from mujoco.rendering.classic import gl_context  # mujoco is imported by now
+
+    current = getattr(gl_context, "GLContext", None)
+    if current is not None and current.__module__ not in ("mujoco.glfw",):
+        return
+    backend = os.environ.get("MUJOCO_GL") or next(
+        (b for b, lib in (("egl", "EGL"), ("osmesa", "OSMesa")) if ctypes.util.find_library(lib)),
+        None,
+    )
+    if backend == "egl":
+        from mujoco.egl import GLContext
+    elif backend == "osmesa":
+        from mujoco.osmesa import GLContext  # type: ignore[assignment]
+    else:
+        return
+    os.environ["MUJOCO_GL"] = backend
+    gl_context.GLContext = GLContext

@@ -32,7 +32,7 @@
 
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.42 0.47 0.38" rgb2="0.38 0.43 0.34"
-             width="512" height="512" mark="edge" markrgb="0.33 0.37 0.30"/>
+             width="512" height="512"/>
     <material name="ground" texture="grid" texrepeat="8 8"/>
     <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.85 0.95" rgb2="0.95 0.95 0.97"
              width="512" height="512"/>

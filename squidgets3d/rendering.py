@@ -1,0 +1,260 @@
+"""Headless offscreen rendering of scenes with strokes and curves drawn into the 3D scene.
+
+MuJoCo renders (EGL or OSMesa, chosen by `scenes` before mujoco loads); overlays are added
+to MuJoCo's own scene as tubes, so they are depth-tested against the character like any
+geom. PNG writing and contact sheets use Pillow.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+from PIL import Image, ImageDraw
+
+from scenes import Scene
+from scenes._gl_backend import ensure_headless_context, missing_backend_message
+from squidgets3d.errors import InputError, SquidgetsError
+
+logger = logging.getLogger(__name__)
+
+# The paper's colours (RGB 0-255) for each kind of curve and for strokes.
+COLOURS: dict[str, tuple[int, int, int]] = {
+    "abstraction": (103, 162, 200),
+    "rig": (91, 83, 197),
+    "bookmark": (171, 88, 198),
+    "stroke": (234, 133, 0),
+    "selected": (220, 38, 127),
+}
+_MAX_OVERLAY_GEOMS = 20000
+
+
+class RenderError(SquidgetsError):
+    """Rendering is not possible here (no GL backend) or was asked something impossible."""
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """A free camera: looks at `lookat` [m] from `distance` [m], azimuth/elevation [deg]."""
+
+    lookat: tuple[float, float, float]
+    distance: float
+    azimuth: float = 150.0
+    elevation: float = -15.0
+
+    def __post_init__(self) -> None:
+        values = [*self.lookat, self.distance, self.azimuth, self.elevation]
+        if len(self.lookat) != 3 or not all(math.isfinite(v) for v in values):
+            raise InputError(f"camera: expected finite lookat (3), distance, angles; got {self}")
+        if self.distance <= 0:
+            raise InputError(f"camera: distance must be positive, got {self.distance}")
+
+
+def camera_looking_from(eye: npt.ArrayLike, lookat: npt.ArrayLike) -> CameraSpec:
+    """The free camera at `eye` [m] looking at `lookat` [m] (world frame, z up)."""
+    eye_v, target = np.asarray(eye, dtype=float), np.asarray(lookat, dtype=float)
+    forward = target - eye_v
+    distance = float(np.linalg.norm(forward))
+    if distance < 1e-6:
+        raise InputError("camera: eye and lookat coincide")
+    azimuth = math.degrees(math.atan2(forward[1], forward[0]))
+    elevation = math.degrees(math.asin(np.clip(forward[2] / distance, -1.0, 1.0)))
+    return CameraSpec(tuple(float(v) for v in target), distance, azimuth, elevation)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, eq=False)
+class Overlay:
+    """A polyline drawn as a tube: points (n, 3) [m] world, colour RGB 0-255, width [m]."""
+
+    points: np.ndarray
+    rgb: tuple[int, int, int] = COLOURS["stroke"]
+    width: float = 0.008
+    closed: bool = False
+    alpha: float = 1.0
+    dots: bool = False  # draw a sphere at every point as well (for clicks and short strokes)
+    on_top: bool = True  # drawn over the scene (not hidden by the body it lies on or in)
+
+    def __post_init__(self) -> None:
+        pts = np.asarray(self.points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 3 or not np.all(np.isfinite(pts)):
+            raise InputError(f"overlay: points must be finite (n, 3), got shape {pts.shape}")
+        object.__setattr__(self, "points", pts)
+
+
+def default_camera(scene: Scene) -> CameraSpec:
+    """Frame everything that moves (character and props on free joints), from the front-left."""
+    m, d = scene.model, scene.data
+    moving = np.flatnonzero(m.body_weldid[m.geom_bodyid] != 0)
+    if moving.size == 0:
+        moving = np.arange(m.ngeom)
+    centres = d.geom_xpos[moving]
+    radius = np.where(m.geom_rbound[moving] > 0, m.geom_rbound[moving], 0.05)
+    lo, hi = (centres - radius[:, None]).min(0), (centres + radius[:, None]).max(0)
+    centre, extent = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) / 2
+    fovy = math.radians(45.0)
+    distance = 1.15 * extent / math.tan(fovy / 2)
+    return CameraSpec(
+        tuple(float(v) for v in centre),  # type: ignore[arg-type]
+        distance,
+        float(m.vis.global_.azimuth),
+        float(m.vis.global_.elevation),
+    )
+
+
+@dataclass
+class SceneRenderer:
+    """An offscreen renderer for one model and image size; reuse it across frames."""
+
+    model: mujoco.MjModel
+    width: int = 1280
+    height: int = 960
+    _renderer: mujoco.Renderer = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.width < 16 or self.height < 16 or self.width > 8192 or self.height > 8192:
+            raise InputError(f"size: expected 16..8192 pixels each, got {self.width}x{self.height}")
+        glob = self.model.vis.global_
+        glob.offwidth = max(int(glob.offwidth), self.width)
+        glob.offheight = max(int(glob.offheight), self.height)
+        ensure_headless_context()
+        try:
+            self._renderer = mujoco.Renderer(
+                self.model, self.height, self.width, max_geom=_MAX_OVERLAY_GEOMS
+            )
+        except Exception as exc:  # MuJoCo raises FatalError/RuntimeError without a GL context
+            raise RenderError(f"{missing_backend_message()} ({exc})") from exc
+
+    def render(
+        self,
+        data: mujoco.MjData,
+        camera: str | CameraSpec,
+        overlays: Sequence[Overlay] = (),
+    ) -> np.ndarray:
+        """(height, width, 3) uint8 image of `data`'s pose from `camera` with overlays."""
+        if isinstance(camera, str):
+            cam_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+            if cam_id < 0:
+                names = [
+                    mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_CAMERA, i)
+                    for i in range(self.model.ncam)
+                ]
+                raise InputError(f"camera: unknown camera {camera!r}; known: {names}")
+            self._renderer.update_scene(data, camera=cam_id)
+        else:
+            free = mujoco.MjvCamera()
+            free.type = mujoco.mjtCamera.mjCAMERA_FREE
+            free.lookat[:] = camera.lookat
+            free.distance, free.azimuth, free.elevation = (
+                camera.distance,
+                camera.azimuth,
+                camera.elevation,
+            )
+            self._renderer.update_scene(data, camera=free)
+        scn = self._renderer.scene
+        for overlay in overlays:
+            if not overlay.on_top:
+                _add_overlay(scn, overlay)
+        image = self._renderer.render().copy()
+        on_top = [o for o in overlays if o.on_top]
+        if on_top:
+            # Second pass with only the on-top overlays; composited where they cover pixels.
+            scn.ngeom = 0
+            for overlay in on_top:
+                _add_overlay(scn, overlay)
+            layer = self._renderer.render().copy()
+            self._renderer.enable_depth_rendering()
+            depth = self._renderer.render()
+            self._renderer.disable_depth_rendering()
+            covered = depth < 0.999 * float(depth.max())
+            image[covered] = layer[covered]
+        return image
+
+    def close(self) -> None:
+        self._renderer.close()
+
+
+def _add_overlay(scn: mujoco.MjvScene, overlay: Overlay) -> None:
+    pts = overlay.points
+    if overlay.closed and len(pts) > 2:
+        pts = np.vstack([pts, pts[:1]])
+    rgba = np.array([*(c / 255.0 for c in overlay.rgb), overlay.alpha], dtype=np.float32)
+    radius = overlay.width / 2
+    segments = list(itertools.pairwise(pts))
+    spheres = list(pts) if (overlay.dots or len(pts) == 1) else [pts[0], pts[-1]]
+    if scn.ngeom + len(segments) + len(spheres) > scn.maxgeom:
+        logger.warning("overlay dropped: the scene holds at most %d geoms", scn.maxgeom)
+        return
+    identity = np.eye(3).ravel()
+    for a, b in segments:
+        if np.linalg.norm(b - a) < 1e-9:
+            continue
+        geom = scn.geoms[scn.ngeom]
+        mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3),
+                            identity, rgba)  # fmt: skip
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, radius, a, b)
+        _flat(geom)
+        scn.ngeom += 1
+    size = np.array([radius * (2.2 if overlay.dots or len(pts) == 1 else 1.0), 0, 0])
+    for p in spheres:
+        geom = scn.geoms[scn.ngeom]
+        mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_SPHERE, size, p, identity, rgba)
+        _flat(geom)
+        scn.ngeom += 1
+
+
+def _flat(geom: mujoco.MjvGeom) -> None:
+    """Mostly self-lit, no highlights: overlays keep the paper's colours under any light."""
+    geom.emission, geom.specular, geom.shininess = 0.3, 0.0, 0.0
+
+
+_CACHE: dict[tuple[int, int, int], SceneRenderer] = {}
+
+
+def render_image(
+    scene: Scene,
+    *,
+    camera: str | CameraSpec | None = None,
+    size: tuple[int, int] = (1280, 960),
+    overlays: Sequence[Overlay] = (),
+) -> np.ndarray:
+    """Render the scene's current pose: (h, w, 3) uint8. `size` is (width, height)."""
+    key = (id(scene.model), int(size[0]), int(size[1]))
+    renderer = _CACHE.get(key)
+    if renderer is None or renderer.model is not scene.model:
+        renderer = _CACHE[key] = SceneRenderer(scene.model, int(size[0]), int(size[1]))
+    return renderer.render(scene.data, camera if camera is not None else default_camera(scene),
+                           overlays)  # fmt: skip
+
+
+def save_png(image: np.ndarray, path: str | Path) -> Path:
+    """Write an (h, w, 3) uint8 image as PNG, creating the folder; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(np.ascontiguousarray(image)).save(path, format="PNG")
+    return path
+
+
+def contact_sheet(
+    images: Sequence[np.ndarray], labels: Sequence[str] = (), columns: int = 3
+) -> np.ndarray:
+    """Tile images (all the same size) into one, each with its label in the corner."""
+    if not images:
+        raise InputError("contact_sheet: no images")
+    h, w = images[0].shape[:2]
+    rows = math.ceil(len(images) / columns)
+    sheet = Image.new("RGB", (w * min(columns, len(images)), h * rows), (255, 255, 255))
+    draw = ImageDraw.Draw(sheet)
+    for i, image in enumerate(images):
+        x, y = (i % columns) * w, (i // columns) * h
+        sheet.paste(Image.fromarray(image), (x, y))
+        if i < len(labels):
+            draw.rectangle((x + 8, y + 8, x + 16 + 7 * len(labels[i]), y + 28), fill=(0, 0, 0))
+            draw.text((x + 12, y + 12), labels[i], fill=(255, 255, 255))
+    return np.asarray(sheet)
