@@ -59,10 +59,9 @@ def test_cli_render_writes_png_of_the_requested_size(tmp_path: Path) -> None:
 
 
 def test_cli_errors_are_one_line(tmp_path: Path) -> None:
-    result = subprocess.run(
-        [sys.executable, "-m", "squidgets3d", "render", "--keyframe", "swing", "--out", str(tmp_path / "x.png")],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
+    command = [sys.executable, "-m", "squidgets3d", "render", "--keyframe", "swing"]
+    command += ["--out", str(tmp_path / "x.png")]
+    result = subprocess.run(command, capture_output=True, text=True, check=False)
     assert result.returncode == 2
     assert result.stderr.strip().count("\n") == 0
     assert "unknown keyframe 'swing'; known: stance, raise, strike" in result.stderr
