@@ -8,3 +8,4 @@ from __future__ import annotations
 import scenes as _scenes  # noqa: F401  (chooses the headless GL backend before mujoco loads)
 
 __version__ = "0.1.0"
+from squidgets3d.matching import CurveMatch as CurveMatch, MatchWeights as MatchWeights, match_curves as match_curves  # noqa: E501, I001

@@ -1,0 +1,141 @@
+"""Matching one stroke against one curve: ICP and corner-DP correspondences, best kept.
+
+Open curves are matched in both directions. Closed curves are first roughly aligned by ICP;
+the curve is then unrolled into an open view whose cut lies opposite the stroke's middle, so
+the curve's start point (its seam) plays no part: a stroke across it matches like anywhere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from squidgets3d.matching._corners import Corners, detect_corners
+from squidgets3d.matching._correspondence import corner_costs, match_corners
+from squidgets3d.matching._energy import CurveGeometry, Scored, score_correspondence
+from squidgets3d.matching._icp import ArcMap, fit_arc_map, icp, unwrap_closed
+from squidgets3d.matching._prepare import (
+    CurveView,
+    PreparedStroke,
+    closed_view,
+    curve_spacing,
+    open_view,
+    reversed_view,
+)
+from squidgets3d.matching._weights import MatchWeights
+
+# Stroke samples used by ICP: every third of the prepared stroke.
+_ICP_STRIDE = 3
+# ICP's alignment is used when it reduces the RMS distance to the curve to this share.
+_ICP_GAIN = 0.7
+
+
+def _view_corners(view: CurveView, spacing: float, weights: MatchWeights) -> Corners:
+    return detect_corners(
+        view.points, view.params, spacing,
+        min_angle=weights.corner_angle, corner_scale=weights.corner_scale,
+    )
+
+
+def _anchors_from_map(arc: ArcMap, length_p: float, length_q: float) -> np.ndarray:
+    k, d = arc
+    s0 = float(np.clip(-d / k, 0.0, length_p))
+    s1 = float(np.clip((length_q - d) / k, 0.0, length_p))
+    if s1 <= s0:  # no overlap: keep a degenerate match at the nearest end
+        s0 = s1 = float(np.clip(s0, 0.0, length_p))
+    u = np.clip(np.array([k * s0 + d, k * s1 + d]), 0.0, length_q)
+    return np.array([[s0, u[0]], [s1, u[1]]])
+
+
+def _corners_inside(b: np.ndarray, lo: float, hi: float, margin: float) -> int:
+    return int(np.count_nonzero((b > lo + margin) & (b < hi - margin)))
+
+
+def _corner_margin(length: float, spacing: float) -> float:
+    return max(4 * spacing, 0.06 * length)
+
+
+def match_curve(
+    stroke: PreparedStroke,
+    stroke_corners: Corners,
+    curve: CurveGeometry,
+    metric: np.ndarray,
+    weights: MatchWeights,
+) -> Scored:
+    """The best-scoring correspondence of ``stroke`` with one curve."""
+    length_q = float(curve.params[-1])
+    spacing = curve_spacing(length_q, stroke.spacing)
+    length_p = float(stroke.params[-1])
+    # Shape is relative to the stroke's length; the residual to a tolerance growing with it.
+    shape = weights.shape / length_p
+    tolerance = weights.residual_floor + weights.residual_share * length_p
+    residual = weights.residual / tolerance**2
+    samples = stroke.points[::_ICP_STRIDE]
+    sample_s = stroke.params[::_ICP_STRIDE]
+    views: dict[float, tuple[CurveView, np.ndarray]] = {}
+    if curve.closed:
+        base = closed_view(curve.polyline, curve.params, spacing, 0.0, 1.0)
+    else:
+        base = open_view(curve.polyline, curve.params, spacing)
+        corners_f = _view_corners(base, spacing, weights).params
+        views[1.0] = (base, corners_f)
+        views[-1.0] = (reversed_view(base), length_q - corners_f[::-1])
+    m = stroke_corners.params.shape[0]
+    margin = _corner_margin(length_p, stroke.spacing)
+    # ICP, unless it hardly explains the stroke better than where it was drawn: then the
+    # stroke lies on the curve as drawn, and moving it would only slide it along a symmetric
+    # shape (arcs, circles, helices), making rotation that is not there.
+    u_start, u_icp, rms_start, rms_icp = icp(
+        samples, base.points, base.params, open_ends=not curve.closed, spacing=spacing
+    )
+    u = u_icp if rms_icp <= _ICP_GAIN * rms_start else u_start
+    if curve.closed:
+        u = unwrap_closed(u, length_q)
+        direction, _ = fit_arc_map(sample_s, u, length_q, open_ends=False, spacing=spacing)
+        middle = float(u[u.shape[0] // 2])
+        cut = float(np.mod(middle - direction * 0.5 * length_q, length_q))
+        view = closed_view(curve.polyline, curve.params, spacing, cut, direction)
+        # View parameters: the stroke's middle sits at half the length, opposite the cut.
+        u_view = 0.5 * length_q + direction * (u - middle)
+        _, arc = fit_arc_map(sample_s, u_view, length_q, open_ends=False, spacing=spacing)
+        b = _view_corners(view, spacing, weights).params
+        candidates = [(view, b)]
+    else:
+        direction, arc = fit_arc_map(sample_s, u, length_q, open_ends=True, spacing=spacing)
+        view, b = views[direction]
+        candidates = [views[1.0], views[-1.0]]
+    anchors = _anchors_from_map(arc, length_p, length_q)
+    ds, du = np.diff(anchors, axis=0)[0]
+    best = score_correspondence(
+        stroke, view, curve, anchors, metric,
+        translation=weights.translation, rotation=weights.rotation, residual=residual,
+        corner_energy=weights.corner
+        * (m + _corners_inside(b, anchors[0, 1], anchors[1, 1], margin)),
+        shape_energy=shape * (abs(ds - du) + (length_p - ds)),
+    )
+    if m == 0 or all(b.size == 0 for _, b in candidates):
+        return best
+    dp_best = None
+    for view, b in candidates:
+        if b.size == 0:
+            continue
+        costs = corner_costs(
+            stroke.points, stroke.params, stroke_corners.params, view.points, view.params, b,
+            metric, weights.translation, weights.rotation,
+        )
+        found = match_corners(
+            stroke_corners.params, b, costs, length_p, length_q,
+            corner=weights.corner, shape=shape, margin=margin,
+        )
+        if dp_best is None or (
+            found.corner_energy + found.shape_energy
+            < dp_best[1].corner_energy + dp_best[1].shape_energy
+        ):
+            dp_best = (view, found)
+    assert dp_best is not None
+    view, found = dp_best
+    scored = score_correspondence(
+        stroke, view, curve, found.anchors, metric,
+        translation=weights.translation, rotation=weights.rotation, residual=residual,
+        corner_energy=found.corner_energy, shape_energy=found.shape_energy,
+    )
+    return scored if scored.energy < best.energy else best

@@ -1,0 +1,126 @@
+"""Segment energies of a correspondence (the paper's ``M_l``) and the spatial energy.
+
+Anchors (stroke, view) arc-length pairs split stroke and curve into corresponding segments.
+Each pair is resampled to the denser of the two counts, rigidly best fit (Kabsch), and costs
+``rotation * angle + residual * mean squared residual`` (weighted by the segment's share of
+the matched stroke). The size of the transform (the paper's ``||A_l||``) is measured as the
+mean distance of stroke samples from their corresponding curve points (``translation`` per
+metre); stroke samples beyond the matched part count with their distance to the curve.
+Depth error is weighed by the depth metric when the eye is known.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import NamedTuple
+
+import numpy as np
+
+from squidgets3d.matching._prepare import CurveView, PreparedStroke
+from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
+from squidgets3d.polyline import closest_points_on_polyline, points_at_arc_length
+
+
+class CurveGeometry(NamedTuple):
+    """An input curve: ``polyline (m, 3)`` [m] (closed ones with the first point repeated
+    last), its arc length ``params (m,)`` [m], ``metric_polyline (m, 3)`` the polyline mapped
+    by the depth metric, ``closed``."""
+
+    polyline: np.ndarray
+    params: np.ndarray
+    metric_polyline: np.ndarray
+    closed: bool
+
+
+class Scored(NamedTuple):
+    """A scored correspondence: total ``energy``, its ``terms``, the ``view`` and ``anchors``
+    ``(a, 2)`` (stroke, view) [m] it was made on, and the ``coverage`` of the curve."""
+
+    energy: float
+    terms: dict[str, float]
+    view: CurveView
+    anchors: np.ndarray
+    coverage: float
+
+
+class Samples(NamedTuple):
+    """Corresponding samples: stroke ``s (N,)`` and view ``u (N,)`` arc lengths [m],
+    ``starts (L,)`` first sample of each segment."""
+
+    s: np.ndarray
+    u: np.ndarray
+    starts: np.ndarray
+
+
+def sample_segments(anchors: np.ndarray, spacing: float) -> Samples:
+    """Evenly sample each anchor-to-anchor segment, the denser side setting the count."""
+    s_parts: list[np.ndarray] = []
+    u_parts: list[np.ndarray] = []
+    starts: list[int] = []
+    total = 0
+    for (s0, u0), (s1, u1) in itertools.pairwise(anchors):
+        longest = max(abs(s1 - s0), abs(u1 - u0))
+        count = max(3, int(np.ceil(longest / spacing)) + 1)
+        starts.append(total)
+        s_parts.append(np.linspace(s0, s1, count))
+        u_parts.append(np.linspace(u0, u1, count))
+        total += count
+    return Samples(np.concatenate(s_parts), np.concatenate(u_parts), np.array(starts))
+
+
+def score_correspondence(
+    stroke: PreparedStroke,
+    view: CurveView,
+    curve: CurveGeometry,
+    anchors: np.ndarray,
+    metric: np.ndarray,
+    *,
+    translation: float,
+    rotation: float,
+    residual: float,
+    corner_energy: float,
+    shape_energy: float,
+) -> Scored:
+    """The total energy of a correspondence given by ``anchors`` on ``view``."""
+    samples = sample_segments(anchors, stroke.spacing)
+    p = points_at_arc_length(stroke.points, samples.s, params=stroke.params)
+    q = points_at_arc_length(view.points, samples.u, params=view.params)
+    counts = np.diff(np.append(samples.starts, samples.s.shape[0]))
+    p_mean = np.add.reduceat(p, samples.starts, axis=0) / counts[:, None]
+    q_mean = np.add.reduceat(q, samples.starts, axis=0) / counts[:, None]
+    seg = np.repeat(np.arange(counts.shape[0]), counts)
+    pc = p - p_mean[seg]
+    qc = q - q_mean[seg]
+    cov = np.add.reduceat(qc[:, :, None] * pc[:, None, :], samples.starts, axis=0)
+    rotations = rotations_from_covariances(cov)
+    angles = rotation_angle(rotations)
+    fitted = np.einsum("nij,nj->ni", rotations[seg], qc) - pc
+    err = fitted @ metric.T
+    mse = np.add.reduceat(np.einsum("ij,ij->i", err, err), samples.starts) / counts
+    seg_len = np.abs(np.diff(anchors[:, 0]))
+    share = seg_len / seg_len.sum() if seg_len.sum() > 0 else np.full(counts.shape, 1 / counts.size)
+
+    # Spatial energy over the fixed stroke samples (the pruning bound averages the same).
+    s_k = stroke.spatial_params
+    s_lo, s_hi = float(anchors[0, 0]), float(anchors[-1, 0])
+    tol = 1e-9 + 1e-6 * stroke.spacing
+    inside = (s_k >= s_lo - tol) & (s_k <= s_hi + tol)
+    dist = np.empty(s_k.shape[0])
+    if np.any(inside):
+        u_k = np.interp(s_k[inside], anchors[:, 0], anchors[:, 1])
+        c_k = points_at_arc_length(curve.polyline, view.to_input(u_k), params=curve.params)
+        dist[inside] = np.linalg.norm((stroke.spatial[inside] - c_k) @ metric.T, axis=1)
+    if not np.all(inside):
+        _, _, d_out = closest_points_on_polyline(
+            curve.metric_polyline, stroke.spatial[~inside] @ metric.T
+        )
+        dist[~inside] = d_out
+    terms = {
+        "corner": corner_energy,
+        "shape": shape_energy,
+        "spatial": translation * float(dist.mean()),
+        "rotation": rotation * float(share @ angles),
+        "residual": residual * float(share @ mse),
+    }
+    coverage = float(np.clip(abs(anchors[-1, 1] - anchors[0, 1]) / view.length, 0.0, 1.0))
+    return Scored(float(sum(terms.values())), terms, view, anchors, coverage)

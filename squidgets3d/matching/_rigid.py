@@ -1,0 +1,70 @@
+"""Rigid best fits (Kabsch in 3D) and rigid-transform helpers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Tie-breaker towards the identity when the fit is degenerate (straight or tiny point sets):
+# a share of the covariance's trace added to its diagonal. It picks the smallest rotation
+# among equally good ones; being isotropic it keeps the fit equivariant under rigid motions.
+_REGULARISATION = 1e-6
+
+
+def kabsch(
+    source: np.ndarray, target: np.ndarray, weights: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation ``R (3, 3)`` and translation ``t (3,)`` [m] minimising ``sum |R s + t - q|^2``.
+
+    ``source`` and ``target`` are ``(n, 3)`` [m] corresponding points, ``weights`` ``(n,)``
+    optional non-negative. Degenerate sets (one point, a straight line) get the smallest
+    rotation that fits.
+    """
+    if weights is None:
+        cs = source.mean(axis=0)
+        ct = target.mean(axis=0)
+        h = (source - cs).T @ (target - ct)
+    else:
+        w = weights / weights.sum()
+        cs = w @ source
+        ct = w @ target
+        h = ((source - cs) * w[:, None]).T @ (target - ct)
+    rotation = _rotation_from_covariance(h)
+    return rotation, ct - rotation @ cs
+
+
+def _rotation_from_covariance(h: np.ndarray) -> np.ndarray:
+    scale = float(np.abs(h).sum())
+    h = h + np.eye(3) * (_REGULARISATION * scale + 1e-300)
+    u, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    if d == 0.0:
+        d = 1.0
+    return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+
+
+def rotations_from_covariances(h: np.ndarray) -> np.ndarray:
+    """Batched :func:`kabsch` rotations for covariances ``h (..., 3, 3)``."""
+    scale = np.abs(h).sum(axis=(-2, -1))[..., None, None]
+    h = h + np.eye(3) * (_REGULARISATION * scale + 1e-300)
+    u, _, vt = np.linalg.svd(h)
+    v = np.swapaxes(vt, -1, -2)
+    ut = np.swapaxes(u, -1, -2)
+    d = np.sign(np.linalg.det(v @ ut))
+    d = np.where(d == 0.0, 1.0, d)
+    fix = np.broadcast_to(np.eye(3), h.shape).copy()
+    fix[..., 2, 2] = d
+    return v @ fix @ ut
+
+
+def rotation_angle(rotation: np.ndarray) -> np.ndarray | float:
+    """Angle [rad] of rotation matrices ``(..., 3, 3)``, in ``[0, pi]``."""
+    trace = np.trace(rotation, axis1=-2, axis2=-1)
+    return np.arccos(np.clip((trace - 1.0) * 0.5, -1.0, 1.0))
+
+
+def homogeneous(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    """The ``(4, 4)`` transform ``[[R, t], [0, 1]]``."""
+    transform = np.eye(4)
+    transform[:3, :3] = rotation
+    transform[:3, 3] = translation
+    return transform
