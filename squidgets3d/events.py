@@ -34,29 +34,50 @@ Action = Literal[
 ]
 ACTIONS: tuple[str, ...] = get_args(Action)
 
+Workflow = Literal["one_stroke", "select_manipulate", "select_drag"]
+WORKFLOWS: tuple[str, ...] = get_args(Workflow)
+
 _QUAT_NORM_TOL = 1e-3
+_MAX_COORDINATE = 1000.0  # [m] nothing a person reaches is farther from the scene's origin
 
 
-def _vector(value: npt.ArrayLike, size: int, what: str) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{what}: expected {size} numbers, got {value!r}") from exc
+def _vector(
+    value: npt.ArrayLike, size: int, what: str, bound: float = _MAX_COORDINATE
+) -> np.ndarray:
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "iuf" or raw.ndim != 1:
+        raise InputError(f"{what}: expected {size} numbers, got {value!r}")
+    arr = raw.astype(float)
     if arr.shape != (size,):
         raise InputError(f"{what}: expected {size} numbers, got {arr.size}")
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{what}: values must be finite, got {arr.tolist()}")
+    if np.any(np.abs(arr) > bound):
+        raise InputError(f"{what}: values must be within +-{bound:g}, got {arr.tolist()}")
     arr.setflags(write=False)
     return arr
 
 
-def _time(value: float, what: str) -> float:
+def _number(value: float, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise InputError(f"{what}: expected a number of seconds, got {value!r}")
+        raise InputError(f"{what}: expected a number, got {value!r}")
     value = float(value)
     if not math.isfinite(value):
         raise InputError(f"{what}: must be finite, got {value}")
     return value
+
+
+def _time(value: float, what: str) -> float:
+    value = _number(value, what)
+    if value < 0.0:
+        raise InputError(f"{what}: seconds since the session began must be >= 0, got {value}")
+    return value
+
+
+def _flag(value: object, what: str) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise InputError(f"{what}: expected true or false, got {value!r}")
+    return bool(value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,8 +95,9 @@ class Pose:
             raise InputError(
                 f"pose.orientation: expected a unit quaternion (w, x, y, z), got norm {norm:.6g}"
             )
-        quat = quat / norm
-        quat.setflags(write=False)
+        if abs(norm - 1.0) > 8 * np.finfo(float).eps:  # unit already: keep it bit for bit
+            quat = quat / norm
+            quat.setflags(write=False)
         object.__setattr__(self, "orientation", quat)
 
     def __eq__(self, other: object) -> bool:
@@ -87,7 +109,8 @@ class Pose:
         )
 
     def __hash__(self) -> int:
-        return hash((self.position.tobytes(), self.orientation.tobytes()))
+        # via floats, so that 0.0 and -0.0 (equal) hash alike
+        return hash((tuple(self.position.tolist()), tuple(self.orientation.tolist())))
 
 
 @dataclass(frozen=True)
@@ -116,21 +139,29 @@ class ControllerSample:
             raise InputError(f"controller.hand: unknown hand {self.hand!r}; known: {HANDS}")
         if not isinstance(self.pose, Pose):
             raise InputError(f"controller.pose: expected a Pose, got {type(self.pose).__name__}")
+        if self.grip_pose is not None and not isinstance(self.grip_pose, Pose):
+            kind = type(self.grip_pose).__name__
+            raise InputError(f"controller.grip_pose: expected a Pose or None, got {kind}")
         for name in ("trigger", "squeeze"):
-            value = _time(getattr(self, name), f"controller.{name}")
+            value = _number(getattr(self, name), f"controller.{name}")
             if not 0.0 <= value <= 1.0:
                 raise InputError(f"controller.{name}: must be in [0, 1], got {value}")
             object.__setattr__(self, name, value)
+        if isinstance(self.buttons, str | bytes) or not isinstance(
+            self.buttons, frozenset | set | list | tuple
+        ):
+            raise InputError(f"controller.buttons: expected a set of names, got {self.buttons!r}")
+        if not all(isinstance(b, str) for b in self.buttons):
+            raise InputError(f"controller.buttons: expected names, got {list(self.buttons)!r}")
         buttons = frozenset(self.buttons)
         unknown = sorted(buttons.difference(BUTTONS))
         if unknown:
             raise InputError(f"controller.buttons: unknown {unknown}; known: {list(BUTTONS)}")
         object.__setattr__(self, "buttons", buttons)
-        stick = _vector(self.thumbstick, 2, "controller.thumbstick")
+        stick = _vector(self.thumbstick, 2, "controller.thumbstick", bound=1.0)
         object.__setattr__(self, "thumbstick", (float(stick[0]), float(stick[1])))
-        if not isinstance(self.tracking_valid, bool | np.bool_):
-            raise InputError("controller.tracking_valid: expected true or false")
-        object.__setattr__(self, "tracking_valid", bool(self.tracking_valid))
+        valid = _flag(self.tracking_valid, "controller.tracking_valid")
+        object.__setattr__(self, "tracking_valid", valid)
 
 
 @dataclass(frozen=True)
@@ -145,7 +176,9 @@ class HeadSample:
         object.__setattr__(self, "time", _time(self.time, "head.time"))
         if not isinstance(self.pose, Pose):
             raise InputError(f"head.pose: expected a Pose, got {type(self.pose).__name__}")
-        object.__setattr__(self, "tracking_valid", bool(self.tracking_valid))
+        object.__setattr__(
+            self, "tracking_valid", _flag(self.tracking_valid, "head.tracking_valid")
+        )
 
 
 @dataclass(frozen=True)
@@ -160,10 +193,18 @@ class ActionEvent:
         object.__setattr__(self, "time", _time(self.time, "action.time"))
         if self.action not in ACTIONS:
             raise InputError(f"action.action: unknown {self.action!r}; known: {list(ACTIONS)}")
-        if self.action in ("set_workflow", "toggle_constraint") and not self.argument:
-            raise InputError(f"action {self.action!r} needs an argument")
-        if self.argument is not None and not isinstance(self.argument, str):
-            raise InputError(f"action.argument: expected a string, got {self.argument!r}")
+        needs_argument = self.action in ("set_workflow", "toggle_constraint")
+        if needs_argument and not (isinstance(self.argument, str) and self.argument):
+            raise InputError(
+                f"action {self.action!r} needs a name as argument, got {self.argument!r}"
+            )
+        if not needs_argument and self.argument is not None:
+            raise InputError(f"action {self.action!r} takes no argument, got {self.argument!r}")
+        if self.action == "set_workflow" and self.argument not in WORKFLOWS:
+            known = list(WORKFLOWS)
+            raise InputError(
+                f"action 'set_workflow': unknown workflow {self.argument!r}; known: {known}"
+            )
 
 
 InputEvent = ControllerSample | HeadSample | ActionEvent

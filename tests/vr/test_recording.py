@@ -23,6 +23,7 @@ from test_recording_strategies import (
 )
 
 import vr
+from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
 from vr import (
     Recording,
@@ -102,20 +103,19 @@ def test_round_trip_of_awkward_floats(tmp_path: Path) -> None:
     assert str(back[3].pose.position[0]) == "-0.0"
 
 
-def test_a_renormalised_quaternion_is_kept_bit_for_bit(tmp_path: Path) -> None:
-    # Pose(q) / |q| moves about 1.6 % of unit quaternions by an ulp; the reader must not.
+def test_unit_quaternions_are_kept_bit_for_bit(tmp_path: Path) -> None:
+    # q / |q| is not idempotent in floating point; Pose keeps a unit quaternion as given.
     rng = np.random.default_rng(7)
-    moved = []
-    for _ in range(2000):
+    events = []
+    for i in range(2000):
         q = rng.normal(size=4)
-        pose = Pose([0, 0, 0], q / np.linalg.norm(q))
-        if Pose([0, 0, 0], pose.orientation) != pose:
-            moved.append(pose)
-    assert moved, "expected some quaternions that Pose renormalises differently"
-    events = tuple(HeadSample(time=i, pose=p) for i, p in enumerate(moved))
+        q = q / np.linalg.norm(q)
+        pose = Pose([0, 0, 0], q)
+        assert pose.orientation.tobytes() == q.tobytes()
+        events.append(HeadSample(time=i, pose=pose))
     path = tmp_path / "q.jsonl"
-    write_recording(path, Recording(HEADER, events))
-    assert read_recording(path).events == events
+    write_recording(path, Recording(HEADER, tuple(events)))
+    assert read_recording(path).events == tuple(events)
 
 
 def test_the_documented_example_reads(tmp_path: Path) -> None:
@@ -222,12 +222,13 @@ def test_writer_rejects_what_the_format_cannot_hold(tmp_path: Path) -> None:
         )
         with pytest.raises(RecordingError, match=r":3: cannot record: field 't': right controller"):
             writer.write(sample(1.0))
-        with pytest.raises(RecordingError, match=r"field 'pos': expected \[x, y, z\]"):
-            writer.write(HeadSample(time=2.0, pose=Pose([1e300, 0, 0])))
-        with pytest.raises(RecordingError, match=r"field 'arg': action \"undo\" takes no"):
-            writer.write(ActionEvent(time=2.0, action="undo", argument="twice"))
-        with pytest.raises(RecordingError, match=r"field 'grip_pos': expected grip_pose to be"):
-            writer.write(sample(2.0, grip_pose=(0.0, 0.0, 1.0)))
+        # Events the format cannot hold are refused where they are made (squidgets3d.events).
+        with pytest.raises(InputError, match=r"pose.position: values must be within"):
+            HeadSample(time=2.0, pose=Pose([1e300, 0, 0]))
+        with pytest.raises(InputError, match=r"action 'undo' takes no argument"):
+            ActionEvent(time=2.0, action="undo", argument="twice")
+        with pytest.raises(InputError, match=r"controller.grip_pose: expected a Pose or None"):
+            sample(2.0, grip_pose=(0.0, 0.0, 1.0))
         with pytest.raises(RecordingError, match=r"cannot record a str"):
             writer.write("undo")  # type: ignore[arg-type]
         writer.write(sample(1.5))  # a refused event leaves no trace and breaks nothing

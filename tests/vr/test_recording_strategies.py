@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from squidgets3d.events import (
     ACTIONS,
     BUTTONS,
+    WORKFLOWS,
     ActionEvent,
     ControllerSample,
     HeadSample,
@@ -93,7 +94,11 @@ def event_at(time: float, stream: str) -> st.SearchStrategy[InputEvent]:
             ActionEvent,
             time=st.just(time),
             action=st.just(action),
-            argument=unicode_text if action in ("set_workflow", "toggle_constraint") else st.none(),
+            argument=st.sampled_from(WORKFLOWS)
+            if action == "set_workflow"
+            else unicode_text
+            if action == "toggle_constraint"
+            else st.none(),
         )
     )
 

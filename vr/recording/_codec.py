@@ -130,23 +130,9 @@ def check_fields(obj: dict[str, Any]) -> tuple[str, dict[str, Any]]:
 
 
 def exact_pose(position: list[float], quat: list[float]) -> Pose:
-    """A `Pose` through its validating constructor that keeps a unit quaternion bit for bit.
-
-    `Pose` divides the orientation by its norm, and q / |q| is not idempotent in floating
-    point: about 1.6 % of already-normalised quaternions move by an ulp when normalised
-    again, which would break bit-exact replay of recorded poses. A recorded quaternion that
-    is unit to within a few ulps is therefore kept exactly as recorded; any other is left
-    as `Pose` normalised it. (Remove once `Pose` keeps unit quaternions unchanged.)
-    """
-    pose = Pose(position, quat)  # type: ignore[arg-type]  # Pose takes array-likes
-    normalised = pose.orientation.tolist()
-    if normalised != quat and max(abs(a - b) for a, b in zip(normalised, quat, strict=True)) <= (
-        _UNIT_ROUNDING
-    ):
-        kept = np.array(quat, dtype=float)
-        kept.setflags(write=False)
-        object.__setattr__(pose, "orientation", kept)
-    return pose
+    """A `Pose` through its validating constructor (which keeps unit quaternions bit for bit,
+    so recorded poses replay exactly)."""
+    return Pose(np.array(position, dtype=float), np.array(quat, dtype=float))
 
 
 def build_event(kind: str, fields: dict[str, Any]) -> InputEvent:
