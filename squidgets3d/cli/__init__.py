@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 # Subcommand modules under squidgets3d.cli, in the order `--help` lists them.
 _SUBCOMMANDS: tuple[str, ...] = (
+    "demo_cmd",
     "scenes_cmd",
     "render_cmd",
 )
