@@ -18,6 +18,7 @@ _SUBCOMMANDS: tuple[str, ...] = (
     "demo_cmd",
     "scenes_cmd",
     "render_cmd",
+    "curves_cmd",
 )
 
 

@@ -1,0 +1,117 @@
+"""`squidgets3d curves`: a scene's squidget curves seen from an eye, as a picture and JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+import scenes
+from squidgets3d.cli._args import image_size, vector3
+from squidgets3d.curves import abstraction_curves, rig_curves
+from squidgets3d.rendering import (
+    COLOURS,
+    Overlay,
+    camera_looking_from,
+    default_camera,
+    render_image,
+    save_png,
+)
+
+_KINDS = ("silhouette", "crease", "boundary")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "curves",
+        help="find a scene's squidget curves from an eye; draw them and write them as JSON",
+        description=(
+            "Find the abstraction curves (silhouettes, creases, boundaries) a person at --eye "
+            "sees on the scene, and its rig curves; render the scene from the eye with every "
+            "curve drawn in the paper's colours, and write the curves in the JSON format "
+            "`squidgets3d match` reads (world points of the current pose)."
+        ),
+    )
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--scene", default="axe_chopper", help="registered scene name (see `scenes`)")
+    src.add_argument("--mjcf", type=Path, help="any MJCF file instead of a registered scene")
+    p.add_argument("--keyframe", help="keyframe name (default: the scene's default keyframe)")
+    p.add_argument(
+        "--eye",
+        type=vector3,
+        metavar="X,Y,Z",
+        help="eye position [m] (default: the default camera's position)",
+    )
+    p.add_argument(
+        "--look-at",
+        type=vector3,
+        metavar="X,Y,Z",
+        help="where the picture's camera looks (default: the character's centre)",
+    )
+    p.add_argument("--spacing", type=float, default=0.01, help="point spacing [m] (default 0.01)")
+    p.add_argument(
+        "--kinds",
+        default=",".join(_KINDS),
+        help=f"abstraction features, comma separated (default {','.join(_KINDS)})",
+    )
+    p.add_argument("--no-rig", action="store_true", help="leave out the rig curves")
+    p.add_argument("--size", type=image_size, default=(1280, 960), metavar="WxH")
+    p.add_argument("--out", type=Path, required=True, help="PNG file to write")
+    p.add_argument("--json", type=Path, help="also write the curves to this JSON file")
+    p.set_defaults(func=run)
+
+
+def _default_view(scene: scenes.Scene) -> tuple[np.ndarray, np.ndarray]:
+    cam = default_camera(scene)
+    az, el = math.radians(cam.azimuth), math.radians(cam.elevation)
+    forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    lookat = np.asarray(cam.lookat, dtype=float)
+    return lookat - cam.distance * forward, lookat
+
+
+def run(args: argparse.Namespace) -> int:
+    scene = scenes.load_mjcf(args.mjcf) if args.mjcf else scenes.load(args.scene)
+    if args.keyframe:
+        scene.reset(args.keyframe)
+    kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
+    default_eye, default_lookat = _default_view(scene)
+    eye = np.asarray(args.eye, dtype=float) if args.eye is not None else default_eye
+    lookat = np.asarray(args.look_at, dtype=float) if args.look_at is not None else default_lookat
+    start = time.perf_counter()
+    curves = list(abstraction_curves(scene, eye, kinds=kinds, spacing=args.spacing))  # type: ignore[arg-type]
+    elapsed = time.perf_counter() - start
+    if not args.no_rig:
+        curves.extend(rig_curves(scene))
+    overlays = [
+        Overlay(c.world_points(scene.data), rgb=COLOURS[c.kind], width=0.006, closed=c.closed)
+        for c in curves
+    ]
+    image = render_image(
+        scene, camera=camera_looking_from(eye, lookat), size=args.size, overlays=overlays
+    )
+    path = save_png(image, args.out)
+    counts = {k: sum(c.name.startswith(f"{k}:") for c in curves) for k in (*kinds, "rig")}
+    summary = ", ".join(f"{n} {k}" for k, n in counts.items())
+    print(
+        f"{len(curves)} curves ({summary}) of {scene.name} from eye "
+        f"{np.round(eye, 3).tolist()} in {elapsed * 1e3:.1f} ms; wrote {path}"
+    )
+    if args.json:
+        payload = {
+            "curves": [
+                {
+                    "name": c.name,
+                    "points": np.round(c.world_points(scene.data), 6).tolist(),
+                    "closed": bool(c.closed),
+                }
+                for c in curves
+            ]
+        }
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(payload, indent=1) + "\n")
+        print(f"wrote {args.json} ({len(curves)} curves)")
+    return 0
