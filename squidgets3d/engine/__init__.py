@@ -5,5 +5,15 @@ See docs/engine.md for the workflows, the default button mapping and what a Sess
 
 from __future__ import annotations
 
+from squidgets3d.engine._editor import Editor as Editor
+from squidgets3d.engine._editor import EditOutcome as EditOutcome
+from squidgets3d.engine._editor import LeastSquaresEditor as LeastSquaresEditor
+from squidgets3d.engine._history import History as History
+from squidgets3d.engine._history import HistoryEntry as HistoryEntry
+from squidgets3d.engine._records import EditRecord as EditRecord
+from squidgets3d.engine._records import Feedback as Feedback
+from squidgets3d.engine._records import SolveSummary as SolveSummary
+from squidgets3d.engine._session import DEFAULT_BUTTON_ACTIONS as DEFAULT_BUTTON_ACTIONS
+from squidgets3d.engine._session import Session as Session
 from squidgets3d.engine._stroke import Stroke as Stroke
 from squidgets3d.engine._stroke import StrokeBuilder as StrokeBuilder

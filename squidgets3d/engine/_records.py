@@ -1,0 +1,74 @@
+"""What a Session reports: edit records and the feedback state a view draws."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from squidgets3d.engine._stroke import Stroke
+
+EditKind = ("select", "one_stroke", "manipulate", "drag", "nothing_selected", "correction")
+
+
+@dataclass(frozen=True, eq=False)
+class SolveSummary:
+    """The editor's report for one edit: RMS fit error [m], convergence, violations."""
+
+    solver: str
+    fit_error: float
+    converged: bool
+    violations: tuple[tuple[str, float], ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class EditRecord:
+    """One completed interaction step.
+
+    kind: "select" (selection only), "one_stroke", "manipulate", "drag", "correction"
+    (next candidate re-applied a one-stroke edit) or "nothing_selected". `curve` is the
+    selected curve's name (None when nothing was selected), `energy` its match energy,
+    `alternates` the next-best (name, energy) pairs. `qpos_before`/`qpos_after` (nq,) are
+    equal for steps that do not edit; `solve` is None for them.
+    """
+
+    time: float
+    workflow: str
+    kind: str
+    stroke: Stroke | None
+    curve: str | None
+    energy: float | None
+    alternates: tuple[tuple[str, float], ...]
+    solve: SolveSummary | None
+    qpos_before: np.ndarray = field(repr=False)
+    qpos_after: np.ndarray = field(repr=False)
+
+    def same_as(self, other: EditRecord) -> bool:
+        """Bit-for-bit equality (stroke, names, energies, poses)."""
+        return (
+            (self.time, self.workflow, self.kind, self.curve, self.energy, self.alternates)
+            == (other.time, other.workflow, other.kind, other.curve, other.energy, other.alternates)
+            and (self.stroke == other.stroke if self.stroke is not None else other.stroke is None)
+            and repr(self.solve) == repr(other.solve)
+            and np.array_equal(self.qpos_before, other.qpos_before)
+            and np.array_equal(self.qpos_after, other.qpos_after)
+        )
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """What a view draws now.
+
+    drawing: a stroke is in progress; live_curve/live_energy: its best match so far (coarse);
+    selected: the selected curve's name; alternates: next-best names; nothing_selected: the
+    last selection attempt matched nothing; dragging: a select-drag is in progress.
+    """
+
+    workflow: str
+    drawing: bool = False
+    live_curve: str | None = None
+    live_energy: float | None = None
+    selected: str | None = None
+    alternates: tuple[str, ...] = ()
+    nothing_selected: bool = False
+    dragging: bool = False
