@@ -25,9 +25,10 @@ import mujoco
 import numpy as np
 import xr
 
+from vr._xr_session import SessionStatus, describe, quietly
 from vr.coordinates import StagePlacement, openxr_pose_to_world
 from vr.errors import RuntimeLost, RuntimeUnavailable, VRError
-from vr.openxr_input import NOT_RUNNING_MESSAGE, _describe
+from vr.openxr_input import NOT_RUNNING_MESSAGE
 
 logger = logging.getLogger(__name__)
 
@@ -210,13 +211,12 @@ class HeadsetView:
         self.focus_timeout = focus_timeout
         self.keep_images = keep_images
         self.last_images: list[np.ndarray] = []
-        self.session_state = xr.SessionState.UNKNOWN
+        self._status = SessionStatus()
         self._gl: _EglContext | None = None
         self._instance: xr.Instance | None = None
         self._session: xr.Session | None = None
         self._space: xr.Space | None = None
         self._eyes: list[_Eye] = []
-        self._running = False
         self._mjr: mujoco.MjrContext | None = None
         self._scene: mujoco.MjvScene | None = None
         self._option = mujoco.MjvOption()
@@ -234,10 +234,10 @@ class HeadsetView:
             self._wait_until_running()
         except xr.exception.RuntimeUnavailableError as exc:
             self.close()
-            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=_describe(exc))) from exc
+            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
         except xr.exception.XrException as exc:
             self.close()
-            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=_describe(exc))) from exc
+            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
         except BaseException:
             self.close()
             raise
@@ -327,34 +327,15 @@ class HeadsetView:
     # -- session state --------------------------------------------------------------------
     def _process_events(self) -> None:
         assert self._instance is not None and self._session is not None
-        while True:
-            try:
-                event = xr.poll_event(self._instance)
-            except xr.exception.EventUnavailable:
-                return
-            kind = xr.StructureType(event.type)
-            if kind == xr.StructureType.EVENT_DATA_INSTANCE_LOSS_PENDING:
-                raise RuntimeLost("the OpenXR runtime is shutting down (instance loss pending)")
-            if kind != xr.StructureType.EVENT_DATA_SESSION_STATE_CHANGED:
-                continue
-            changed = ctypes.cast(
-                ctypes.byref(event), ctypes.POINTER(xr.EventDataSessionStateChanged)
-            ).contents
-            self.session_state = xr.SessionState(changed.state)
-            logger.info("OpenXR session state: %s", self.session_state.name)
-            if self.session_state == xr.SessionState.READY:
-                xr.begin_session(
-                    self._session,
-                    xr.SessionBeginInfo(
-                        primary_view_configuration_type=xr.ViewConfigurationType.PRIMARY_STEREO
-                    ),
-                )
-                self._running = True
-            elif self.session_state == xr.SessionState.STOPPING:
-                xr.end_session(self._session)
-                self._running = False
-            elif self.session_state in (xr.SessionState.EXITING, xr.SessionState.LOSS_PENDING):
-                raise RuntimeLost(f"the OpenXR session is {self.session_state.name}")
+        self._status.pump(self._instance, self._session)
+
+    @property
+    def session_state(self) -> xr.SessionState:
+        return self._status.state
+
+    @property
+    def _running(self) -> bool:
+        return self._status.running
 
     def _wait_until_running(self) -> None:
         deadline = time.monotonic() + self.focus_timeout
@@ -396,7 +377,7 @@ class HeadsetView:
                 ),
             )
         except _LOST_ERRORS as exc:
-            raise RuntimeLost(f"the OpenXR runtime went away: {_describe(exc)}") from exc
+            raise RuntimeLost(f"the OpenXR runtime went away: {describe(exc)}") from exc
         return rendered
 
     def _render_views(self, display_time: int) -> xr.CompositionLayerProjection | None:
@@ -526,25 +507,18 @@ class HeadsetView:
     def close(self) -> None:
         """Destroy swapchains, session, instance, renderer and GL context."""
         for eye in self._eyes:
-            _quietly(xr.destroy_swapchain, eye.swapchain)
+            quietly(xr.destroy_swapchain, eye.swapchain)
         self._eyes.clear()
         if self._space is not None:
-            _quietly(xr.destroy_space, self._space)
+            quietly(xr.destroy_space, self._space)
             self._space = None
         if self._session is not None:
-            if self._running:
-                _quietly(xr.request_exit_session, self._session)
-                deadline = time.monotonic() + 1.0
-                while self._running and time.monotonic() < deadline:
-                    try:
-                        self._process_events()
-                    except (RuntimeLost, xr.exception.XrException):
-                        break
-                    time.sleep(0.005)
-            _quietly(xr.destroy_session, self._session)
+            if self._instance is not None:
+                self._status.end(self._instance, self._session)
+            quietly(xr.destroy_session, self._session)
             self._session = None
         if self._instance is not None:
-            _quietly(xr.destroy_instance, self._instance)
+            quietly(xr.destroy_instance, self._instance)
             self._instance = None
         if self._mjr is not None:
             self._mjr.free()
@@ -563,10 +537,3 @@ class HeadsetView:
         tb: TracebackType | None,
     ) -> None:
         self.close()
-
-
-def _quietly(function: object, *args: object) -> None:
-    try:
-        function(*args)  # type: ignore[operator]
-    except Exception as exc:  # teardown: nothing more to do
-        logger.debug("ignored during OpenXR teardown: %s", _describe(exc))

@@ -36,6 +36,7 @@ from types import TracebackType
 import xr
 
 from squidgets3d.events import ControllerSample, HeadSample, Pose
+from vr._xr_session import SessionStatus, describe, quietly
 from vr.coordinates import StagePlacement, openxr_pose_to_world
 from vr.errors import RuntimeLost, RuntimeUnavailable, SessionNotFocused, VRError
 
@@ -169,14 +170,12 @@ class OpenXRInput:
         self.placement = placement if placement is not None else StagePlacement()
         self.application_name = application_name
         self.focus_timeout = focus_timeout
-        self.session_state = xr.SessionState.UNKNOWN
         self.lost_reason: str | None = None
         self.runtime_name = ""
         self.interaction_profiles: dict[str, str] = {}
         self._instance: xr.Instance | None = None
         self._session: xr.Session | None = None
-        self._running = False
-        self._closing = False
+        self._status = SessionStatus()
         self._actions: dict[str, xr.Action] = {}
         self._action_set: xr.ActionSet | None = None
         self._hand_paths: dict[str, xr.Path] = {}
@@ -202,7 +201,7 @@ class OpenXRInput:
             raise
         except xr.exception.XrException as exc:
             self.close()
-            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=_describe(exc))) from exc
+            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
         self._wait_until_focused()
         return self
 
@@ -218,9 +217,9 @@ class OpenXRInput:
                 for e in xr.enumerate_instance_extension_properties()
             }
         except xr.exception.RuntimeUnavailableError as exc:
-            raise RuntimeUnavailable(NO_RUNTIME_MESSAGE.format(detail=_describe(exc))) from exc
+            raise RuntimeUnavailable(NO_RUNTIME_MESSAGE.format(detail=describe(exc))) from exc
         except xr.exception.XrException as exc:
-            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=_describe(exc))) from exc
+            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
         missing = [name for name in extensions if name not in available]
         if missing:
             raise RuntimeUnavailable(
@@ -238,9 +237,9 @@ class OpenXRInput:
                 )
             )
         except xr.exception.RuntimeUnavailableError as exc:
-            raise RuntimeUnavailable(NO_RUNTIME_MESSAGE.format(detail=_describe(exc))) from exc
+            raise RuntimeUnavailable(NO_RUNTIME_MESSAGE.format(detail=describe(exc))) from exc
         except xr.exception.XrException as exc:
-            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=_describe(exc))) from exc
+            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
         name = xr.get_instance_properties(self._instance).runtime_name
         self.runtime_name = name.decode() if isinstance(name, bytes) else str(name)
         logger.info("OpenXR runtime: %s", self.runtime_name)
@@ -255,7 +254,7 @@ class OpenXRInput:
             )
         except xr.exception.FormFactorUnavailableError as exc:
             raise RuntimeUnavailable(
-                f"The OpenXR runtime {self.runtime_name} sees no headset ({_describe(exc)}): "
+                f"The OpenXR runtime {self.runtime_name} sees no headset ({describe(exc)}): "
                 "connect and switch on the headset. " + REPLAY_HINT
             ) from exc
         # Headless: no graphics binding in `next`.
@@ -345,38 +344,13 @@ class OpenXRInput:
     # -- session state ---------------------------------------------------------------
     def _process_events(self) -> None:
         assert self._instance is not None and self._session is not None
-        while True:
-            try:
-                event = xr.poll_event(self._instance)
-            except xr.exception.EventUnavailable:
-                return
-            kind = xr.StructureType(event.type)
-            if kind == xr.StructureType.EVENT_DATA_INSTANCE_LOSS_PENDING:
-                raise RuntimeLost("the OpenXR runtime is shutting down (instance loss pending)")
-            if kind == xr.StructureType.EVENT_DATA_INTERACTION_PROFILE_CHANGED:
-                self._read_interaction_profiles()
-            if kind != xr.StructureType.EVENT_DATA_SESSION_STATE_CHANGED:
-                continue
-            changed = ctypes.cast(
-                ctypes.byref(event), ctypes.POINTER(xr.EventDataSessionStateChanged)
-            ).contents
-            self.session_state = xr.SessionState(changed.state)
-            logger.info("OpenXR session state: %s", self.session_state.name)
-            if self.session_state == xr.SessionState.READY:
-                xr.begin_session(
-                    self._session,
-                    xr.SessionBeginInfo(
-                        primary_view_configuration_type=xr.ViewConfigurationType.PRIMARY_STEREO
-                    ),
-                )
-                self._running = True
-            elif self.session_state == xr.SessionState.STOPPING:
-                xr.end_session(self._session)
-                self._running = False
-                if not self._closing:
-                    raise RuntimeLost("the OpenXR runtime stopped the session")
-            elif self.session_state in (xr.SessionState.EXITING, xr.SessionState.LOSS_PENDING):
-                raise RuntimeLost(f"the OpenXR session is {self.session_state.name}")
+        self._status.pump(
+            self._instance, self._session, on_profile_changed=self._read_interaction_profiles
+        )
+
+    @property
+    def session_state(self) -> xr.SessionState:
+        return self._status.state
 
     def _read_interaction_profiles(self) -> None:
         assert self._instance is not None and self._session is not None
@@ -398,7 +372,7 @@ class OpenXRInput:
                 raise
             except _LOST_ERRORS as exc:
                 self.close()
-                raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=_describe(exc))) from exc
+                raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
             if time.monotonic() > deadline:
                 state = self.session_state.name
                 self.close()
@@ -447,7 +421,7 @@ class OpenXRInput:
             self.lost_reason = str(exc)
             raise
         except _LOST_ERRORS as exc:
-            self.lost_reason = f"the OpenXR runtime went away: {_describe(exc)}"
+            self.lost_reason = f"the OpenXR runtime went away: {describe(exc)}"
             raise RuntimeLost(self.lost_reason) from exc
         return samples
 
@@ -580,22 +554,6 @@ class OpenXRInput:
                 next_poll = time.monotonic()
 
     # -- teardown ------------------------------------------------------------------------
-    def _end_session(self, timeout: float = 1.0) -> None:
-        """Ask the runtime to stop the session, wait for STOPPING, then end it."""
-        assert self._session is not None
-        self._closing = True
-        _quietly(xr.request_exit_session, self._session)
-        deadline = time.monotonic() + timeout
-        while self._running and time.monotonic() < deadline:
-            try:
-                self._process_events()
-            except (RuntimeLost, xr.exception.XrException):
-                break
-            time.sleep(0.005)
-        if self._running:
-            _quietly(xr.end_session, self._session)
-            self._running = False
-
     def close(self) -> None:
         """End the session and destroy everything; safe to call twice or after a loss.
 
@@ -604,25 +562,25 @@ class OpenXRInput:
         lost = self.lost_reason is not None
         if not lost:
             for space in self._spaces:
-                _quietly(xr.destroy_space, space)
-            if self._session is not None and self._running:
-                self._end_session()
+                quietly(xr.destroy_space, space)
             if self._session is not None:
-                _quietly(xr.destroy_session, self._session)
+                self._status.end(self._instance, self._session)
+            if self._session is not None:
+                quietly(xr.destroy_session, self._session)
             for action in self._actions.values():
-                _quietly(xr.destroy_action, action)
+                quietly(xr.destroy_action, action)
             if self._action_set is not None:
-                _quietly(xr.destroy_action_set, self._action_set)
+                quietly(xr.destroy_action_set, self._action_set)
         self._spaces.clear()
         self._aim.clear()
         self._grip.clear()
         self._base = self._view = None
         self._session = None
-        self._running = False
+        self._status.running = False
         self._actions.clear()
         self._action_set = None
         if self._instance is not None:
-            _quietly(xr.destroy_instance, self._instance)
+            quietly(xr.destroy_instance, self._instance)
             self._instance = None
         self._convert_time = None
 
@@ -636,15 +594,3 @@ class OpenXRInput:
         tb: TracebackType | None,
     ) -> None:
         self.close()
-
-
-def _describe(exc: BaseException) -> str:
-    text = str(exc).strip()
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
-
-
-def _quietly(function: object, *args: object) -> None:
-    try:
-        function(*args)  # type: ignore[operator]
-    except Exception as exc:  # teardown after a lost runtime: nothing more to do
-        logger.debug("ignored during OpenXR teardown: %s", _describe(exc))
