@@ -11,9 +11,11 @@ curves with the same feature and bodies, longest first.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Mapping, Sequence
 from typing import Literal, get_args
 
+import mujoco
 import numpy as np
 import numpy.typing as npt
 
@@ -28,8 +30,8 @@ from squidgets3d.curves._features import (
 )
 from squidgets3d.curves._join import Joined, join_pieces
 from squidgets3d.curves._model import SquidgetCurve
-from squidgets3d.curves._pieces import visible_pieces
-from squidgets3d.curves._surfaces import scene_surfaces
+from squidgets3d.curves._pieces import Pieces, visible_pieces
+from squidgets3d.curves._surfaces import Surfaces, scene_surfaces
 from squidgets3d.curves._visibility import RAY_CASTERS, Open3dOccluders, RayCaster, visible_mujoco
 from squidgets3d.errors import InputError
 
@@ -122,72 +124,122 @@ def abstraction_curves(
             return occluders.visible(data, position, targets)
 
     rule = _attribute_sets(scene, attributes)
-    parent = model.body_parentid
-    curves: list[SquidgetCurve] = []
-    for kind in FEATURE_KINDS:
-        if kind not in kinds:
-            continue
-        pieces = visible_pieces(kind, segments[kind], surfaces, xpos, xmat, visible, spacing)
-        joined = join_pieces(pieces, surfaces, parent, tolerance=1.6 * spacing)
-        curves.extend(_named_curves(scene, kind, joined, rule, min_len))
-    return tuple(curves)
+    wanted = [k for k in FEATURE_KINDS if k in kinds]
+    pieces = visible_pieces(
+        [segments[k] for k in wanted],
+        [k == "silhouette" for k in wanted],
+        surfaces,
+        xpos,
+        xmat,
+        visible,
+        spacing,
+    )
+    joined = join_pieces(pieces, surfaces, model.body_parentid, tolerance=1.6 * spacing)
+    return _named_curves(scene, surfaces, wanted, pieces, joined, rule, min_len)
 
 
-_RULES: dict[int, tuple[Scene, dict[int, tuple[int, ...]]]] = {}
+class _Rule:
+    """The attribute rule of one scene: joints per body, and dofs per set of bodies (cached)."""
+
+    def __init__(self, scene: Scene, overrides: Mapping[str, Sequence[str]] | None) -> None:
+        self.scene = scene
+        self.joints = body_attribute_sets(scene, overrides)
+        self._sets: dict[tuple[int, ...], tuple[np.ndarray, tuple[str, ...]]] = {}
+
+    def attributes(self, bodies: tuple[int, ...]) -> tuple[np.ndarray, tuple[str, ...]]:
+        """(dofs, joint names) a curve on `bodies` may change."""
+        found = self._sets.get(bodies)
+        if found is None:
+            joints = sorted({j for b in bodies for j in self.joints[b]})
+            dofs, names = dofs_and_names(self.scene.model, joints)
+            dofs.setflags(write=False)
+            found = self._sets[bodies] = (dofs, names)
+        return found
 
 
-def _attribute_sets(
-    scene: Scene, overrides: Mapping[str, Sequence[str]] | None
-) -> dict[int, tuple[int, ...]]:
+_RULES: weakref.WeakKeyDictionary[Scene, _Rule] = weakref.WeakKeyDictionary()
+
+
+def _attribute_sets(scene: Scene, overrides: Mapping[str, Sequence[str]] | None) -> _Rule:
     if overrides:
-        return body_attribute_sets(scene, overrides)
-    cached = _RULES.get(id(scene))
-    if cached is None or cached[0] is not scene:
-        cached = _RULES[id(scene)] = (scene, body_attribute_sets(scene))
-    return cached[1]
+        return _Rule(scene, overrides)
+    rule = _RULES.get(scene)
+    if rule is None:
+        rule = _RULES[scene] = _Rule(scene, None)
+    return rule
 
 
 def _named_curves(
     scene: Scene,
-    kind: str,
+    surfaces: Surfaces,
+    kinds: list[str],
+    pieces: Pieces,
     joined: list[Joined],
-    rule: Mapping[int, tuple[int, ...]],
+    rule: _Rule,
     min_length: float,
-) -> list[SquidgetCurve]:
+) -> tuple[SquidgetCurve, ...]:
+    """Name, bind and order the joined curves; drop those shorter than `min_length` [m]."""
     model = scene.model
-    made: dict[str, list[tuple[float, tuple[float, ...], Joined, np.ndarray, np.ndarray]]] = {}
-    for curve in joined:
-        world = curve.stacked("world")
-        local = curve.stacked("local")
-        bodies = curve.bodies()
-        keep = np.ones(world.shape[0], dtype=bool)
-        keep[1:] = np.linalg.norm(np.diff(world, axis=0), axis=1) > 1e-9
-        world, local, bodies = world[keep], local[keep], bodies[keep]
-        steps = np.linalg.norm(np.diff(world, axis=0), axis=1)
-        length = float(steps.sum())
-        if curve.closed:
-            length += float(np.linalg.norm(world[-1] - world[0]))
-        if world.shape[0] < 2 or length < min_length:
+    if not joined:
+        return ()
+    sizes = np.array([c.indices.size for c in joined])
+    idx_all = np.concatenate([c.indices for c in joined])
+    first = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    world = pieces.world[idx_all]
+    step = np.linalg.norm(np.diff(world, axis=0), axis=1)
+    starts_curve = np.zeros(idx_all.size, dtype=bool)
+    starts_curve[first] = True
+    keep = starts_curve.copy()
+    keep[1:] |= step > 1e-9
+    step = np.concatenate([[0.0], step])
+    step[starts_curve] = 0.0
+    step[~keep] = 0.0
+    curve_of = np.repeat(np.arange(len(joined)), sizes)
+    length = np.bincount(curve_of, weights=step, minlength=len(joined))
+    count = np.bincount(curve_of, weights=keep, minlength=len(joined)).astype(int)
+    last = first + sizes - 1
+    closed = np.array([c.closed for c in joined], dtype=bool)
+    length[closed] += np.linalg.norm(world[last[closed]] - world[first[closed]], axis=1)
+    idx_kept = idx_all[keep]
+    kept_first = np.concatenate([[0], np.cumsum(count)[:-1]])
+    made: dict[
+        tuple[int, str], list[tuple[float, tuple[float, ...], bool, np.ndarray, tuple[int, ...]]]
+    ] = {}
+    run_body = surfaces.geom_body[pieces.geom].tolist()
+    for i, curve in enumerate(joined):
+        if count[i] < 2 or length[i] < min_length:
             continue
-        label = "+".join(scene.model.body(int(b)).name or f"body{b}" for b in np.unique(bodies))
-        made.setdefault(f"{kind}:{label}", []).append(
-            (length, tuple(world[0].round(9)), curve, local, bodies)
+        idx = idx_kept[kept_first[i] : kept_first[i] + count[i]]
+        body_set = tuple(sorted({run_body[r] for r in curve.runs}))
+        label = "+".join(_body_name(model, b) for b in body_set)
+        made.setdefault((curve.kind, label), []).append(
+            (
+                float(length[i]),
+                tuple(world[first[i]].round(9).tolist()),
+                curve.closed,
+                idx,
+                body_set,
+            )
         )
     out = []
-    for label in sorted(made):
-        entries = sorted(made[label], key=lambda e: (-round(e[0], 9), e[1]))
-        for index, (_, _, curve, local, bodies) in enumerate(entries):
-            joints = sorted({j for b in np.unique(bodies).tolist() for j in rule[b]})
-            dofs, names = dofs_and_names(model, joints)
+    for kind, label in sorted(made, key=lambda k: (k[0], k[1])):
+        entries = sorted(made[(kind, label)], key=lambda e: (-round(e[0], 9), e[1]))
+        for index, (_, _, closed, idx, body_set) in enumerate(entries):
+            bodies = pieces.body[idx]
+            dofs, names = rule.attributes(body_set)
             out.append(
                 SquidgetCurve(
-                    name=f"{label}:{index}",
+                    name=f"{kinds[kind]}:{label}:{index}",
                     kind="abstraction",
                     bodies=bodies,
-                    local_points=local,
+                    local_points=pieces.local[idx],
                     dofs=dofs,
                     joint_names=names,
-                    closed=curve.closed,
+                    closed=closed,
                 )
             )
-    return out
+    return tuple(out)
+
+
+def _body_name(model: mujoco.MjModel, body: int) -> str:
+    return mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or f"body{body}"

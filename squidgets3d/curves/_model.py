@@ -47,12 +47,22 @@ class SquidgetCurve:
             raise InputError(f"curve {self.name!r}: has no points")
         if not np.all(np.isfinite(local)):
             raise InputError(f"curve {self.name!r}: local_points must be finite")
-        dofs = np.unique(np.asarray(self.dofs, dtype=np.intp).reshape(-1))
+        dofs = np.asarray(self.dofs, dtype=np.intp).reshape(-1)
+        if dofs.size > 1 and np.any(dofs[1:] <= dofs[:-1]):
+            dofs = np.unique(dofs)
+        if len(self.joint_names) and len(self.joint_names) > dofs.size:
+            raise InputError(
+                f"curve {self.name!r}: {len(self.joint_names)} joint names for {dofs.size} dofs"
+            )
+        frozen = []
         for arr in (bodies, local, dofs):
-            arr.setflags(write=False)
-        object.__setattr__(self, "bodies", bodies)
-        object.__setattr__(self, "local_points", local)
-        object.__setattr__(self, "dofs", dofs)
+            if arr.flags.writeable:  # never freeze (or alias) an array the caller still owns
+                arr = arr.copy()
+                arr.setflags(write=False)
+            frozen.append(arr)
+        object.__setattr__(self, "bodies", frozen[0])
+        object.__setattr__(self, "local_points", frozen[1])
+        object.__setattr__(self, "dofs", frozen[2])
         object.__setattr__(self, "joint_names", tuple(self.joint_names))
 
     def __len__(self) -> int:

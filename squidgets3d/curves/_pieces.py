@@ -1,9 +1,10 @@
 """From feature segments to visible, resampled pieces: each on one geom, in its body's frame.
 
-Pipeline for one feature kind: chain the segments through their shared nodes, split the
+Pipeline: chain each feature kind's segments through their shared nodes, split the
 silhouette of a capsule or cylinder where it passes between its side and its ends,
-resample every chain to about `spacing`, test every sample for visibility from the eye and
-keep the visible runs.
+resample every chain to about `spacing` (all in one vectorised pass), test every sample for
+visibility from the eye (one batch of rays) and keep the visible runs. A run of a closed
+chain that is visible all round stays closed; a partly hidden loop's run may wrap around.
 """
 
 from __future__ import annotations
@@ -18,57 +19,62 @@ from squidgets3d.curves._features import Segments
 from squidgets3d.curves._resample import resample_batch
 from squidgets3d.curves._surfaces import Surfaces
 
-
-@dataclass(frozen=True, eq=False)
-class Piece:
-    """A visible run of feature points on one geom: `local (m, 3)` [m] in the body frame,
-    `world (m, 3)` [m] now; `part` the surface part it lies on (see `_tessellate`)."""
-
-    kind: str
-    geom: int  # index into Surfaces.geoms
-    body: int
-    part: int
-    local: np.ndarray
-    world: np.ndarray
-    closed: bool
-
-    @property
-    def length(self) -> float:
-        d = np.diff(self.world, axis=0)
-        total = float(np.linalg.norm(d, axis=1).sum())
-        if self.closed:
-            total += float(np.linalg.norm(self.world[0] - self.world[-1]))
-        return total
-
-
 VisibilityTest = Callable[[np.ndarray], np.ndarray]  # (n, 3) world test points -> (n,) bool
 
 
+@dataclass(frozen=True, eq=False)
+class Pieces:
+    """Visible runs of feature points. Samples `(n,)`: `local (n, 3)` [m] in the frame of
+    `body (n,)`, `world (n, 3)` [m]. Run r is samples `order[start[r]:start[r + 1]]`, on geom
+    `geom[r]` (index into `Surfaces.geoms`), surface part `part[r]`, feature `kind[r]`
+    (index into the kinds given), `closed[r]`, `length[r]` [m]."""
+
+    local: np.ndarray
+    world: np.ndarray
+    body: np.ndarray
+    order: np.ndarray
+    start: np.ndarray
+    geom: np.ndarray
+    part: np.ndarray
+    kind: np.ndarray
+    closed: np.ndarray
+    length: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return int(self.geom.size)
+
+    def indices(self, run: int) -> np.ndarray:
+        return self.order[self.start[run] : self.start[run + 1]]
+
+
 def visible_pieces(
-    kind: str,
-    segments: Segments,
+    segments: list[Segments],
+    split_parts: list[bool],
     surfaces: Surfaces,
     xpos: np.ndarray,
     xmat: np.ndarray,
     visible: VisibilityTest,
     spacing: float,
-) -> list[Piece]:
-    """The visible pieces of one feature kind, in a deterministic order."""
-    if segments.count == 0:
-        return []
-    face_geom = surfaces.face_geom[segments.face]
-    labels = surfaces.face_part[segments.face].astype(np.intp) if kind == "silhouette" else None
-    points, offsets, closed, geoms, parts = [], [], [], [], []
-    for chain in chain_segments(segments.keys):
-        for piece in split_chain(chain, labels) if labels is not None else [chain]:
-            points.append(segments.points[piece.point_segments, piece.point_ends])
-            offsets.append(segments.offsets[piece.point_segments, piece.point_ends])
-            closed.append(piece.closed)
-            geoms.append(int(face_geom[piece.segments[0]]))
-            parts.append(int(labels[piece.segments[0]]) if labels is not None else 0)
+) -> Pieces:
+    """The visible runs of every feature kind (`segments[k]` for kind k), deterministic."""
+    points, offsets, closed, geoms, parts, kinds = [], [], [], [], [], []
+    for kind, (segs, split) in enumerate(zip(segments, split_parts, strict=True)):
+        if segs.count == 0:
+            continue
+        face_geom = surfaces.face_geom[segs.face]
+        labels = surfaces.face_part[segs.face].astype(np.intp)
+        for chain in chain_segments(segs.keys):
+            for piece in split_chain(chain, labels) if split else [chain]:
+                points.append(segs.points[piece.point_segments, piece.point_ends])
+                offsets.append(segs.offsets[piece.point_segments, piece.point_ends])
+                closed.append(piece.closed)
+                geoms.append(int(face_geom[piece.segments[0]]))
+                parts.append(int(labels[piece.segments[0]]) if split else 0)
+                kinds.append(kind)
+    if not points:
+        return _empty()
     local, offset, which = resample_batch(points, offsets, closed, spacing)
-    if local.shape[0] == 0:
-        return []
     geom_of = np.asarray(geoms, dtype=np.intp)[which]
     body = surfaces.geom_body[geom_of]
     rot = xmat[body].reshape(-1, 3, 3)
@@ -76,37 +82,81 @@ def visible_pieces(
     world_offset = np.einsum("nij,nj->ni", rot, offset)
     world_offset /= np.maximum(np.linalg.norm(world_offset, axis=1, keepdims=True), 1e-300)
     seen = visible(world + surfaces.geom_margin[geom_of][:, None] * world_offset)
-    out: list[Piece] = []
-    bounds = np.flatnonzero(np.diff(which)) + 1
-    starts = np.concatenate([[0], bounds])
-    stops = np.concatenate([bounds, [which.size]])
-    for a, b in zip(starts.tolist(), stops.tolist(), strict=True):
-        index = int(which[a])
-        for run, is_closed in _visible_runs(seen[a:b], closed[index]):
-            piece = Piece(
-                kind=kind,
-                geom=geoms[index],
-                body=int(surfaces.geom_body[geoms[index]]),
-                part=parts[index],
-                local=local[a:b][run],
-                world=world[a:b][run],
-                closed=is_closed,
-            )
-            if piece.local.shape[0] >= 2:
-                out.append(piece)
-    return out
+    return _runs(local, world, body, which, seen, closed, geoms, parts, kinds)
 
 
-def _visible_runs(seen: np.ndarray, closed: bool) -> list[tuple[np.ndarray, bool]]:
-    """Index arrays of the maximal runs of True in `seen`; a closed loop's runs wrap around."""
+def _runs(local, world, body, which, seen, closed, geoms, parts, kinds) -> Pieces:
     n = seen.size
-    if n == 0 or not seen.any():
-        return []
-    if seen.all():
-        return [(np.arange(n), closed)]
-    edges = np.diff(np.concatenate([[0], seen.astype(np.int8), [0]]))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    runs = [np.arange(a, b) for a, b in zip(starts.tolist(), stops.tolist(), strict=True)]
-    if closed and seen[0] and seen[-1] and len(runs) > 1:
-        runs = [np.concatenate([runs[-1], runs[0]]), *runs[1:-1]]
-    return [(r, False) for r in runs]
+    new_piece = np.ones(n, dtype=bool)
+    new_piece[1:] = which[1:] != which[:-1]
+    starts = seen & (new_piece | ~np.roll(seen, 1))
+    run_of = np.cumsum(starts) - 1
+    kept = np.flatnonzero(seen)
+    run_ids = run_of[kept]
+    order = kept
+    n_runs = int(starts.sum())
+    run_piece = which[np.flatnonzero(starts)]
+    closed_arr = np.asarray(closed, dtype=bool)
+    # whole pieces that are seen all round keep their closedness; others are open runs
+    piece_len = np.bincount(which, minlength=len(closed))
+    piece_seen = np.bincount(which, weights=seen, minlength=len(closed))
+    whole = piece_seen[run_piece] == piece_len[run_piece]
+    run_closed = closed_arr[run_piece] & whole
+    bounds = np.searchsorted(run_ids, np.arange(n_runs + 1))
+    # a closed loop seen at both its ends: its last run continues into its first
+    merged: dict[int, int] = {}
+    piece_start = np.searchsorted(which, np.arange(len(closed)))
+    piece_stop = np.append(piece_start[1:], n) - 1
+    for p in np.flatnonzero(closed_arr & (piece_seen < piece_len) & (piece_seen > 0)).tolist():
+        a, b = int(piece_start[p]), int(piece_stop[p])
+        if seen[a] and seen[b] and run_of[a] != run_of[b]:
+            merged[int(run_of[b])] = int(run_of[a])
+    if merged:
+        pieces, keep = [], []
+        for r in range(n_runs):
+            if r in merged.values() and r not in merged:
+                continue  # appended after its wrapping run
+            segment = order[bounds[r] : bounds[r + 1]]
+            if r in merged:
+                first = merged[r]
+                segment = np.concatenate([segment, order[bounds[first] : bounds[first + 1]]])
+            pieces.append(segment)
+            keep.append(r)
+        keep_arr = np.array(keep, dtype=np.intp)
+        order = np.concatenate(pieces)
+        counts = np.array([p.size for p in pieces])
+        bounds = np.concatenate([[0], np.cumsum(counts)])
+        run_piece, run_closed = run_piece[keep_arr], run_closed[keep_arr]
+    step = np.linalg.norm(np.diff(world[order], axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(step)])
+    length = cum[bounds[1:] - 1] - cum[bounds[:-1]]
+    loops = np.flatnonzero(run_closed)
+    length[loops] += np.linalg.norm(
+        world[order[bounds[loops]]] - world[order[bounds[loops + 1] - 1]], axis=1
+    )
+    valid = (bounds[1:] - bounds[:-1]) >= 2
+    if not valid.all():
+        segs = [order[bounds[r] : bounds[r + 1]] for r in np.flatnonzero(valid).tolist()]
+        order = np.concatenate(segs) if segs else np.zeros(0, dtype=np.intp)
+        bounds = np.concatenate([[0], np.cumsum([s.size for s in segs])]).astype(np.intp)
+        run_piece, run_closed, length = run_piece[valid], run_closed[valid], length[valid]
+    g = np.asarray(geoms, dtype=np.intp)
+    return Pieces(
+        local=local,
+        world=world,
+        body=body,
+        order=order,
+        start=bounds.astype(np.intp),
+        geom=g[run_piece],
+        part=np.asarray(parts, dtype=np.intp)[run_piece],
+        kind=np.asarray(kinds, dtype=np.intp)[run_piece],
+        closed=run_closed,
+        length=length,
+    )
+
+
+def _empty() -> Pieces:
+    z3, zi = np.zeros((0, 3)), np.zeros(0, dtype=np.intp)
+    return Pieces(
+        z3, z3, zi, zi, np.zeros(1, dtype=np.intp), zi, zi, zi, np.zeros(0, dtype=bool), np.zeros(0)
+    )

@@ -162,3 +162,21 @@ def test_the_external_humanoid_yields_curves_for_every_limb() -> None:
     assert rig_curves(scene)  # the derived definition's limb curves
     for c in curves:
         assert c.dofs.size > 0
+
+
+def test_curve_set_matches_each_curve(axe: scenes.Scene, axe_curves) -> None:
+    from squidgets3d.curves import CurveSet
+    from squidgets3d.errors import InputError
+
+    axe.reset("raise")
+    every = CurveSet([*axe_curves, *rig_curves(axe)])
+    each = every.world_points_each(axe.data)
+    assert len(each) == len(every)
+    for curve, points in zip(every, each, strict=True):
+        assert np.array_equal(points, curve.world_points(axe.data))
+    assert every.index("rig:line_of_action") == len(axe_curves)
+    with pytest.raises(InputError, match="unknown curve 'rig:tail'"):
+        every.index("rig:tail")
+    with pytest.raises(InputError, match="repeated"):
+        CurveSet([axe_curves[0], axe_curves[0]])
+    axe.reset()
