@@ -12,3 +12,7 @@ class UnknownConstraintError(ConstraintError, KeyError):
 
     def __str__(self) -> str:
         return str(self.args[0]) if self.args else ""
+
+
+class ConstraintValueError(ConstraintError, ValueError):
+    """A constraint's parameters are malformed or name things the model does not have."""

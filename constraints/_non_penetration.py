@@ -1,0 +1,121 @@
+"""Non-penetration: chosen geoms stay out of obstacles (the axe out of the log and ground).
+
+One inequality row per (geom, obstacle) pair closer than an activation distance: the
+signed distance from MuJoCo's collision code (`mj_geomDistance`) minus a clearance, and
+its Jacobian from the witness points (`mj_jac`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from constraints._base import InequalityConstraint
+from constraints._rows import Constraint
+from constraints._workspace import Workspace
+from constraints.errors import ConstraintValueError
+
+_PLANE = int(mujoco.mjtGeom.mjGEOM_PLANE)
+
+
+def geom_ids(model: mujoco.MjModel, names: Sequence[str], where: str) -> list[int]:
+    out = []
+    for name in names:
+        g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+        if g < 0:
+            raise ConstraintValueError(f"{where}: unknown geom {name!r}")
+        out.append(g)
+    return out
+
+
+class NonPenetration(InequalityConstraint):
+    """Margins `distance - clearance` (one per close pair) [m] between `geoms` and `obstacles`.
+
+    Each (geom, obstacle) pair whose bounding spheres come within `activation` is measured
+    with `mj_geomDistance` (signed distance and witness points); the row's Jacobian is the
+    normal component of the witness points' relative velocity. (MuJoCo's contacts with an
+    activation margin were tried first: for mesh-cylinder pairs they can report a positive
+    distance while the mesh is inside the cylinder, so the exact distance query is used.)
+    The violation is the deepest penetration [m] (distance below zero), not the clearance.
+    """
+
+    unit = "m"
+    tolerance = 1e-4
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        name: str,
+        geoms: Sequence[str],
+        obstacles: Sequence[str],
+        clearance: float = 1e-4,
+        activation: float = 0.05,
+    ) -> None:
+        self.name = name
+        self.geoms = geom_ids(model, geoms, name)
+        self.obstacles = geom_ids(model, obstacles, name)
+        if not self.geoms or not self.obstacles:
+            raise ConstraintValueError(f"{name}: needs at least one geom and one obstacle")
+        self.clearance = float(clearance)
+        self.activation = float(activation)
+        self.pairs = tuple((g, o) for g in self.geoms for o in self.obstacles)
+        self._plane = {o: int(model.geom_type[o]) == _PLANE for o in self.obstacles}
+        self._rbound = model.geom_rbound.copy()
+        self._fromto = np.zeros(6)
+        self._jac = np.zeros((3, int(model.nv)))
+
+    def _near(self, ws: Workspace, g: int, o: int) -> bool:
+        d = ws.data
+        if self._plane[o]:
+            normal = d.geom_xmat[o].reshape(3, 3)[:, 2]
+            height = float((d.geom_xpos[g] - d.geom_xpos[o]) @ normal)
+            return height - self._rbound[g] < self.activation
+        gap = np.linalg.norm(d.geom_xpos[g] - d.geom_xpos[o]) - self._rbound[g] - self._rbound[o]
+        return bool(gap < self.activation)
+
+    def _measure(self, ws: Workspace, with_jacobian: bool) -> tuple[np.ndarray, np.ndarray]:
+        m, d = ws.model, ws.data
+        dists, rows = [], []
+        for g, o in self.pairs:
+            if not self._near(ws, g, o):
+                continue
+            dist = mujoco.mj_geomDistance(m, d, g, o, self.activation, self._fromto)
+            if dist >= self.activation:
+                continue
+            dists.append(dist)
+            if not with_jacobian:
+                continue
+            p_g, p_o = self._fromto[:3].copy(), self._fromto[3:].copy()
+            sep = p_o - p_g
+            length = float(np.linalg.norm(sep))
+            if length < 1e-9:  # touching: fall back to the centres' direction
+                sep = d.geom_xpos[o] - d.geom_xpos[g]
+                length = float(np.linalg.norm(sep))
+            normal = sep / length if dist >= 0.0 else -sep / length
+            mujoco.mj_jac(m, d, self._jac, None, p_o, int(m.geom_bodyid[o]))
+            jac_o = normal @ self._jac
+            mujoco.mj_jac(m, d, self._jac, None, p_g, int(m.geom_bodyid[g]))
+            rows.append(jac_o - normal @ self._jac)
+        nv = int(m.nv)
+        jac = np.array(rows) if rows else np.zeros((0, nv))
+        return np.array(dists, dtype=float), jac
+
+    def distances(self, ws: Workspace) -> np.ndarray:
+        """Signed distances (n,) [m] of the pairs within `activation` (negative: inside)."""
+        return self._measure(ws, with_jacobian=False)[0]
+
+    def compute_margin(self, ws: Workspace) -> np.ndarray:
+        return self.distances(ws) - self.clearance
+
+    def compute_margin_jacobian(self, ws: Workspace) -> np.ndarray:
+        return self._measure(ws, with_jacobian=True)[1]
+
+    def compute_qp_inequalities(self, ws: Workspace) -> Constraint:
+        dist, jac = self._measure(ws, with_jacobian=True)
+        return Constraint(-jac, dist - self.clearance)
+
+    def compute_violation(self, ws: Workspace) -> float:
+        dist = self.distances(ws)
+        return float(max(0.0, -float(dist.min()))) if dist.size else 0.0

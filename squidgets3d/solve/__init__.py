@@ -1,0 +1,17 @@
+"""The constrained curve-fit solve: move a squidget curve onto its targets, plausibly.
+
+`solve_curve_fit` (one edit), `DragSolver` (select-drag, warm-started every frame),
+`plausibility` (a report on a pose). See docs/solve.md.
+"""
+
+from __future__ import annotations
+
+from squidgets3d.solve._api import solve_curve_fit as solve_curve_fit
+from squidgets3d.solve._drag import DragSolver as DragSolver
+from squidgets3d.solve._gauss_newton import solve_problem as solve_problem
+from squidgets3d.solve._problem import CurveFitProblem as CurveFitProblem
+from squidgets3d.solve._problem import build_curve_fit as build_curve_fit
+from squidgets3d.solve._result import FitError as FitError
+from squidgets3d.solve._result import IterationRecord as IterationRecord
+from squidgets3d.solve._result import SolveResult as SolveResult
+from squidgets3d.solve._result import SolveStatus as SolveStatus

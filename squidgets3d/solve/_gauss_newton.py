@@ -1,0 +1,350 @@
+"""`solve_problem`: constrained Gauss-Newton over the free dofs, then a final projection.
+
+Each iteration linearises at the current pose q (MuJoCo kinematics, Jacobians and
+constraint rows in dof space) and solves the QP
+
+    min  1/2 sum_i w_i |p_i + J_i dq - t_i|^2 + 1/2 lam |d(q0, q) + dq|^2 + 1/2 mu |dq|^2
+    s.t. equality rows  r + A dq = 0,   inequality rows  G dq <= h,   |dq|_inf <= radius
+
+then moves q <- integrate(q, dq) (`mj_integratePos`, so free joints stay on SE(3)) and
+corrects the trial pose back onto the constraints (a second-order correction: one or two
+minimum-norm QP steps). A step is kept only if it lowers the merit (fit + pull + a
+penalty on constraint residuals); a rejected step shrinks the trust box. The iterations
+stop when every point is within tol/10 of its target, when the steps stall, or after
+`max_iters`. The final projection (minimum-norm QP steps onto the linearised
+constraints) brings equalities to 1e-5 and inequalities back to h >= 0. If the result
+still violates a constraint, the start pose is projected and returned instead: never a
+pose outside the constraints when the start was inside them. Joint values are clipped to
+their ranges after every step, so limits hold exactly, not to the QP's tolerance.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+
+from constraints import EqualityConstraint, InequalityConstraint, JointLimits
+from squidgets3d.solve._problem import CurveFitProblem
+from squidgets3d.solve._qp import QPStatus, solve_step
+from squidgets3d.solve._result import FitError, IterationRecord, SolveResult, SolveStatus
+
+logger = logging.getLogger(__name__)
+
+DEFAULT_MAX_ITERS = 50
+DEFAULT_TOL = 1e-3  # [m]
+PENALTY = 10.0  # merit weight of constraint residuals [per m or rad]
+DAMPING = 1e-6  # Levenberg-Marquardt term on |dq|^2
+INITIAL_RADIUS = 0.25  # [rad or m]
+MAX_RADIUS = 0.5
+PROJECTION_TOL = 1e-5  # equality rows after the projection [m or rad]
+PROJECTION_ITERS = 10
+CORRECTION_ITERS = 2
+RANK_RTOL = 1e-4
+STALL_RTOL = 1e-4  # an accepted step lowering the merit by less than this (relative) ends it
+MIN_STEP = 1e-5  # [rad or m] steps (or trust boxes) below this end the iterations
+
+
+@dataclass
+class _Point:
+    """Everything the solve needs at one pose (restricted to the free dofs)."""
+
+    q: np.ndarray
+    world: np.ndarray  # (k, 3) [m] the curve points at q
+    distances: np.ndarray  # (k,) [m]
+    e: np.ndarray  # (3k,) sqrt(w) (p - t)
+    jf: np.ndarray  # (3k, a)
+    pull: np.ndarray  # (a,) d(q0, q)
+    a: np.ndarray  # (me, a) independent equality rows (reduced by SVD)
+    b: np.ndarray  # (me,) their right-hand side: a dq = b removes the residual
+    r: np.ndarray  # (m,) all equality residuals [m or rad]
+    correctable: float  # largest residual the free dofs can remove (its part in range(A))
+    g: np.ndarray  # (mi, a)
+    h: np.ndarray  # (mi,)
+    penalty: float  # constraint part of the merit
+    merit: float
+
+    @property
+    def equality_residual(self) -> float:
+        """Largest equality residual the free dofs can act on [m or rad]."""
+        return self.correctable
+
+    @property
+    def inequality_violation(self) -> float:
+        return float(max(0.0, -float(self.h.min()))) if self.h.size else 0.0
+
+
+def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Independent rows for `r + a dq = 0`: (a' (k, n) orthonormal, b' (k,), correctable).
+
+    Directions the free dofs barely move (singular values below RANK_RTOL of the largest)
+    are dropped: two grips on a rigid handle held by arms that may not move give nearly
+    dependent rows, and forcing their tiny inconsistent residual would demand huge steps.
+    """
+    n = a.shape[1]
+    if a.shape[0] == 0:
+        return np.zeros((0, n)), np.zeros(0), 0.0
+    # a a' = U S^2 U' (eigh of the small Gram matrix is much cheaper than an SVD of a)
+    s2, u = np.linalg.eigh(a @ a.T)
+    keep = s2 > max(RANK_RTOL**2 * float(s2[-1]), 1e-24)
+    uk = u[:, keep]
+    sv = np.sqrt(s2[keep])
+    ur = uk.T @ r
+    correctable = float(np.max(np.abs(uk @ ur))) if ur.size else 0.0
+    return (uk.T @ a) / sv[:, None], -ur / sv, correctable
+
+
+class Linearizer:
+    def __init__(self, problem: CurveFitProblem) -> None:
+        self.p = problem
+        self.ws = problem.bound.workspace
+        self.dofs = problem.dofs
+        curve = problem.curve
+        self.bodies = curve.bodies[problem.point_index]
+        self.local = curve.local_points[problem.point_index]
+        self.sqrt_w = np.sqrt(problem.weights)
+        self.equalities = [c for c in problem.active if isinstance(c, EqualityConstraint)]
+        self.inequalities = [c for c in problem.active if isinstance(c, InequalityConstraint)]
+        self._jac = np.zeros((3, self.ws.nv))
+        self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
+
+    def at(self, q: np.ndarray, radius_max: float = MAX_RADIUS) -> _Point:
+        ws, dofs, p = self.ws, self.dofs, self.p
+        ws.update(q)
+        d = ws.data
+        rot = d.xmat[self.bodies].reshape(-1, 3, 3)
+        world = d.xpos[self.bodies] + np.einsum("kij,kj->ki", rot, self.local)
+        diff = world - p.targets
+        distances = np.linalg.norm(diff, axis=1)
+        jf = np.empty((3 * len(self.bodies), dofs.size))
+        for i, body in enumerate(self.bodies):
+            mujoco.mj_jac(ws.model, d, self._jac, None, world[i], int(body))
+            jf[3 * i : 3 * i + 3] = self.sqrt_w[i] * self._jac[:, dofs]
+        e = (self.sqrt_w[:, None] * diff).reshape(-1)
+        pull = ws.difference(p.reference, q)[dofs]
+        a_rows, r_rows, g_rows, h_rows = [], [], [], []
+        penalty = 0.0
+        for c in self.equalities:
+            rows = c.compute_equality(ws)
+            a_rows.append(rows.jacobian[:, dofs])
+            r_rows.append(rows.residual)
+            penalty += float(np.abs(rows.residual).sum())
+        for c in self.inequalities:
+            rows = c.compute_qp_inequalities(ws)
+            g_rows.append(rows.G[:, dofs])
+            h_rows.append(rows.h)
+            penalty += float(np.maximum(-rows.h, 0.0).sum())
+        a = np.concatenate(a_rows) if a_rows else np.zeros((0, dofs.size))
+        r = np.concatenate(r_rows) if r_rows else np.zeros(0)
+        g = np.concatenate(g_rows) if g_rows else np.zeros((0, dofs.size))
+        h = np.concatenate(h_rows) if h_rows else np.zeros(0)
+        # Rows the free dofs cannot change are dropped; so are inequalities out of reach.
+        a_red, b_red, correctable = _reduce(a, r)
+        if g.shape[0]:
+            reach = np.abs(g).sum(axis=1)
+            keep = (reach > 0.0) & (h < reach * radius_max * 2.0)
+            g, h = g[keep], h[keep]
+        merit = 0.5 * float(e @ e) + 0.5 * p.regularization * float(pull @ pull) + PENALTY * penalty
+        return _Point(
+            q.copy(),
+            world,
+            distances,
+            e,
+            jf,
+            pull,
+            a_red,
+            b_red,
+            r,
+            correctable,
+            g,
+            h,
+            penalty,
+            merit,
+        )
+
+    def retarget(self, pt: _Point) -> _Point:
+        """The same pose against the problem's current targets (no kinematics redone)."""
+        diff = pt.world - self.p.targets
+        e = (self.sqrt_w[:, None] * diff).reshape(-1)
+        merit = (
+            0.5 * float(e @ e)
+            + 0.5 * self.p.regularization * float(pt.pull @ pt.pull)
+            + PENALTY * pt.penalty
+        )
+        return replace(pt, distances=np.linalg.norm(diff, axis=1), e=e, merit=merit)
+
+    def step(self, pt: _Point, radius: float) -> tuple[np.ndarray | None, QPStatus]:
+        lam = self.p.regularization
+        hess = pt.jf.T @ pt.jf
+        hess.flat[:: hess.shape[0] + 1] += lam + DAMPING
+        grad = pt.jf.T @ pt.e + lam * pt.pull
+        return solve_step(hess, grad, pt.a, pt.b, pt.g, pt.h, radius)
+
+    def projection_step(self, pt: _Point, radius: float) -> np.ndarray | None:
+        n = self.dofs.size
+        hess = np.eye(n)
+        dq, _ = solve_step(hess, np.zeros(n), pt.a, pt.b, pt.g, pt.h, radius)
+        return dq
+
+    def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        full = np.zeros(self.ws.nv)
+        full[self.dofs] = dq
+        out = self.ws.integrate(q, full)
+        for limits in self.limits:
+            limits.clip(out)
+        return out
+
+
+def _correct(lin: Linearizer, pt: _Point, radius: float) -> _Point:
+    """Second-order correction: project a trial point back onto the linearised constraints
+    (the step's own equality rows are only first-order exact), so the merit judges the step
+    and not its curvature error (the Maratos effect)."""
+    for _ in range(CORRECTION_ITERS):
+        if pt.equality_residual <= PROJECTION_TOL and pt.inequality_violation <= 1e-9:
+            break
+        dq = lin.projection_step(pt, radius)
+        if dq is None:
+            break
+        pt = lin.at(lin.integrate(pt.q, dq))
+    return pt
+
+
+def _project(lin: Linearizer, pt: _Point) -> _Point:
+    for _ in range(PROJECTION_ITERS):
+        if pt.equality_residual <= PROJECTION_TOL and pt.inequality_violation <= 1e-9:
+            break
+        dq = lin.projection_step(pt, MAX_RADIUS)
+        if dq is None:
+            break
+        pt = lin.at(lin.integrate(pt.q, dq))
+    return pt
+
+
+def _check(lin: Linearizer, pt: _Point) -> tuple[dict[str, float], bool]:
+    """Violations of every bound constraint at pt, and whether all are within tolerance."""
+    ws = lin.ws
+    if not np.array_equal(ws.data.qpos, pt.q):
+        ws.update(pt.q)
+    violations = {}
+    feasible = True
+    for c in lin.p.bound.constraints:
+        v = c.compute_violation(ws)
+        violations[c.name] = v
+        feasible = feasible and v <= c.tolerance
+    return violations, feasible
+
+
+def _finish(
+    lin: Linearizer,
+    pt: _Point,
+    start: _Point,
+    iterations: int,
+    status: SolveStatus,
+    trace: list[IterationRecord],
+    tol: float,
+) -> tuple[SolveResult, _Point]:
+    pt = _project(lin, pt)
+    violations, feasible = _check(lin, pt)
+    if not feasible:
+        logger.debug("curve fit: infeasible result %s", violations)
+        back = _project(lin, lin.at(start.q))
+        back_violations, back_feasible = _check(lin, back)
+        if back_feasible:
+            logger.info("curve fit: the result violates a constraint; returning the start pose")
+            pt, status, feasible, violations = back, "fallback", True, back_violations
+    fit = FitError.of(pt.distances)
+    converged = feasible and fit.max <= tol and status != "fallback"
+    result = SolveResult(
+        q=pt.q,
+        fit_error=fit,
+        violations=violations,
+        iterations=iterations,
+        converged=converged,
+        status=status,
+        dofs=lin.dofs.copy(),
+        trace=tuple(trace),
+        feasible=feasible,
+    )
+    return result, pt
+
+
+def solve_problem(
+    problem: CurveFitProblem,
+    q0: np.ndarray | None = None,
+    *,
+    max_iters: int = DEFAULT_MAX_ITERS,
+    tol: float = DEFAULT_TOL,
+) -> SolveResult:
+    """Solve a built problem from `q0` (nq,) (default: its reference pose). Never raises
+    for a valid problem; see the module docstring for the iteration and the projection."""
+    return iterate(Linearizer(problem), q0, max_iters=max_iters, tol=tol)[0]
+
+
+def iterate(
+    lin: Linearizer,
+    q0: np.ndarray | _Point | None,
+    *,
+    max_iters: int,
+    tol: float,
+) -> tuple[SolveResult, _Point]:
+    """The solve on a prepared linearizer (reused across frames by `DragSolver`).
+
+    q0 may be the final point of a previous call (same pose, new targets): its kinematics
+    and constraint rows are then reused. Returns the result and its final point.
+    """
+    problem = lin.p
+    if isinstance(q0, _Point):
+        pt = lin.retarget(q0)
+    else:
+        pt = lin.at(problem.reference if q0 is None else np.asarray(q0, dtype=float))
+    start = pt
+    radius = INITIAL_RADIUS
+    trace: list[IterationRecord] = []
+    status: SolveStatus = "max_iters"
+    iterations = 0
+    while iterations < max_iters:
+        if (
+            float(pt.distances.max()) <= 0.1 * tol
+            and pt.equality_residual <= PROJECTION_TOL
+            and pt.inequality_violation <= 1e-9
+        ):
+            status = "reached"
+            break
+        dq, qp = lin.step(pt, radius)
+        iterations += 1
+        if dq is None:
+            status = "qp_failed"
+            logger.debug("curve fit: QP failed at iteration %d", iterations)
+            break
+        new = _correct(lin, lin.at(lin.integrate(pt.q, dq)), radius)
+        step = float(np.max(np.abs(dq))) if dq.size else 0.0
+        accepted = new.merit < pt.merit
+        trace.append(
+            IterationRecord(
+                iteration=iterations,
+                fit_rms=FitError.of(new.distances).rms,
+                fit_max=float(new.distances.max()),
+                merit=new.merit,
+                equality_residual=new.equality_residual,
+                step=step,
+                trust_radius=radius,
+                accepted=accepted,
+                qp=qp,
+            )
+        )
+        if accepted:
+            decrease = pt.merit - new.merit
+            pt = new
+            if step >= 0.9 * radius:
+                radius = min(2.0 * radius, MAX_RADIUS)
+            if step < MIN_STEP or decrease < STALL_RTOL * pt.merit + 1e-14:
+                status = "stationary"
+                break
+        else:
+            radius = 0.25 * max(step, 1e-12)
+            if radius < MIN_STEP:
+                status = "stationary"
+                break
+    return _finish(lin, pt, start, iterations, status, trace, tol)
