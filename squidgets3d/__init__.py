@@ -11,4 +11,4 @@ __version__ = "0.1.0"
 from squidgets3d.matching import CurveMatch as CurveMatch, MatchWeights as MatchWeights, match_curves as match_curves  # noqa: E501, I001
 from squidgets3d.curves import SquidgetCurve as SquidgetCurve, abstraction_curves as abstraction_curves, rig_curves as rig_curves  # noqa: E501
 from squidgets3d.engine import EditRecord as EditRecord, Feedback as Feedback, History as History, Session as Session, Stroke as Stroke, StrokeBuilder as StrokeBuilder  # noqa: E501, I001
-from squidgets3d.solve import DragSolver as DragSolver, SolveResult as SolveResult, solve_curve_fit as solve_curve_fit  # noqa: E501
+from squidgets3d.solve import DragSolver as DragSolver, PlausibilityReport as PlausibilityReport, SolveResult as SolveResult, plausibility as plausibility, solve_curve_fit as solve_curve_fit  # noqa: E501
