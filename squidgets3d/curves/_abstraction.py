@@ -133,6 +133,9 @@ def abstraction_curves(
         xmat,
         visible,
         spacing,
+        shadowed=(wanted.index("crease"), wanted.index("silhouette"))
+        if {"crease", "silhouette"} <= set(wanted)
+        else None,
     )
     joined = join_pieces(pieces, surfaces, model.body_parentid, tolerance=1.6 * spacing)
     return _named_curves(scene, surfaces, wanted, pieces, joined, rule, min_len)

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from squidgets3d.curves._chain import chain_segments, split_chain
 from squidgets3d.curves._features import Segments
@@ -56,8 +57,14 @@ def visible_pieces(
     xmat: np.ndarray,
     visible: VisibilityTest,
     spacing: float,
+    shadowed: tuple[int, int] | None = None,
 ) -> Pieces:
-    """The visible runs of every feature kind (`segments[k]` for kind k), deterministic."""
+    """The visible runs of every feature kind (`segments[k]` for kind k), deterministic.
+
+    `shadowed = (k, j)`: samples of kind k running along a visible sample of kind j on the same
+    geom (closer than spacing / 2, tangents within 25 degrees) are dropped: a crease right
+    next to a silhouette (the two edges of the axe's 3 mm blade) is one drawn line.
+    """
     points, offsets, closed, geoms, parts, kinds = [], [], [], [], [], []
     for kind, (segs, split) in enumerate(zip(segments, split_parts, strict=True)):
         if segs.count == 0:
@@ -82,7 +89,46 @@ def visible_pieces(
     world_offset = np.einsum("nij,nj->ni", rot, offset)
     world_offset /= np.maximum(np.linalg.norm(world_offset, axis=1, keepdims=True), 1e-300)
     seen = visible(world + surfaces.geom_margin[geom_of][:, None] * world_offset)
+    if shadowed is not None:
+        kind_of = np.asarray(kinds, dtype=np.intp)[which]
+        seen &= ~_along(world, which, geom_of, kind_of, seen, shadowed, 0.5 * spacing)
     return _runs(local, world, body, which, seen, closed, geoms, parts, kinds)
+
+
+def _along(
+    world: np.ndarray,
+    which: np.ndarray,
+    geom_of: np.ndarray,
+    kind_of: np.ndarray,
+    seen: np.ndarray,
+    kinds: tuple[int, int],
+    distance: float,
+) -> np.ndarray:
+    """(n,) bool: samples of kind `kinds[0]` running along a seen sample of kind `kinds[1]`."""
+    out = np.zeros(which.size, dtype=bool)
+    mine = np.flatnonzero((kind_of == kinds[0]) & seen)
+    if mine.size == 0:
+        return out
+    others = np.flatnonzero((kind_of == kinds[1]) & seen & np.isin(geom_of, geom_of[mine]))
+    if others.size == 0:
+        return out
+    nxt = np.minimum(np.arange(which.size) + 1, which.size - 1)
+    prv = np.maximum(np.arange(which.size) - 1, 0)
+    nxt = np.where(which[nxt] == which, nxt, np.arange(which.size))
+    prv = np.where(which[prv] == which, prv, np.arange(which.size))
+    tangent = world[nxt] - world[prv]
+    tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True), 1e-12)
+    separate = np.zeros((1, 3))
+    separate[0, 0] = 1e3  # keeps geoms apart in one tree
+    tree = cKDTree(world[others] + geom_of[others][:, None] * separate)
+    dist, hit = tree.query(
+        world[mine] + geom_of[mine][:, None] * separate, distance_upper_bound=distance
+    )
+    found = np.isfinite(dist)
+    near = mine[found]
+    parallel = np.abs(np.einsum("ij,ij->i", tangent[near], tangent[others[hit[found]]]))
+    out[near[parallel >= np.cos(np.radians(25.0))]] = True
+    return out
 
 
 def _runs(local, world, body, which, seen, closed, geoms, parts, kinds) -> Pieces:

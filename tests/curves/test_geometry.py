@@ -121,3 +121,17 @@ def test_bad_options_are_clear_input_errors() -> None:
         abstraction_curves(scene, [0, -2, 0], spacing=0.0)
     with pytest.raises(InputError, match="ray_caster"):
         abstraction_curves(scene, [0, -2, 0], ray_caster="embree")  # type: ignore[arg-type]
+
+
+def test_a_crease_running_along_a_silhouette_is_one_line() -> None:
+    # a 3 mm thick plate seen from above the front: the top front edge (a crease) runs 3 mm
+    # from the bottom front edge (a silhouette), as the two edges of the axe's blade do
+    plate = '<body name="plate"><freejoint/><geom type="box" size="0.1 0.1 0.0015"/></body>'
+    scene = free_bodies_scene(plate)
+    curves = abstraction_curves(scene, [0.6, -1.0, 0.3])
+    # every visible crease (top front and top right edges) runs 3 mm from a silhouette (the
+    # bottom edges): each pair is drawn once, as the silhouette; the box test keeps the creases
+    # that run alone
+    assert not [c for c in curves if c.name.startswith("crease:")]
+    silhouettes = [c for c in curves if c.name.startswith("silhouette:")]
+    assert len(silhouettes) == 1 and silhouettes[0].closed
