@@ -60,7 +60,7 @@ def sample_segments(anchors: np.ndarray, spacing: float) -> Samples:
     total = 0
     for (s0, u0), (s1, u1) in itertools.pairwise(anchors):
         longest = max(abs(s1 - s0), abs(u1 - u0))
-        count = max(3, int(np.ceil(longest / spacing)) + 1)
+        count = max(3, int(np.ceil(longest / spacing - 1e-6)) + 1)
         starts.append(total)
         s_parts.append(np.linspace(s0, s1, count))
         u_parts.append(np.linspace(u0, u1, count))

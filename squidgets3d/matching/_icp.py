@@ -14,14 +14,17 @@ import numpy as np
 
 from squidgets3d.matching._rigid import kabsch
 
-ICP_ITERATIONS = 20
+# A fixed number of iterations (no early stop): the result is then a continuous function of
+# the input, which keeps matching invariant to rigid motions beyond rounding.
+ICP_ITERATIONS = 8
 # The first iterations are point-to-point (robust far away), then point-to-line Gauss-Newton
 # (fast where point-to-point only creeps along the curve), damped for straight curves.
 _POINT_TO_POINT = 2
 _DAMPING = 1e-3
+# Point-to-line steps are stretched by this factor: sliding along a curve converges
+# linearly (about 0.6 per step) as only the curvature constrains it.
+_OVER_RELAXATION = 1.4
 ICP_SAMPLES = 32
-# Converged when no sample moves more than this share of the sample spacing.
-_TOLERANCE = 1e-3
 # Bounds of the arc-length ratio between matched curve and stroke.
 SLOPE_RANGE = (0.6, 1.67)
 
@@ -33,64 +36,94 @@ class ArcMap(NamedTuple):
     offset: float
 
 
-def project_near(
-    points: np.ndarray, vertices: np.ndarray, params: np.ndarray, nearest: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Project ``points (n, 3)`` onto the two polyline segments at their nearest vertices.
+class _Polyline(NamedTuple):
+    """A target polyline with its segments precomputed for repeated projections."""
 
-    Returns the projections ``(n, 3)``, their parameters ``(n,)`` interpolated in
-    ``params (m,)`` (the polyline's arc-length parameters) and the unit directions ``(n, 3)``
-    of the segments they lie on.
-    """
-    last = vertices.shape[0] - 1
-    best_q = vertices[nearest]
-    best_u = params[nearest]
-    best_d = np.full(points.shape[0], np.inf)
-    best_dir = np.zeros_like(points)
-    for lo in (np.maximum(nearest - 1, 0), np.minimum(nearest, last - 1)):
-        a = vertices[lo]
-        ab = vertices[lo + 1] - a
-        len2 = np.einsum("ij,ij->i", ab, ab)
-        t = np.einsum("ij,ij->i", points - a, ab)
-        t = np.clip(np.divide(t, len2, out=np.zeros_like(t), where=len2 > 0), 0.0, 1.0)
-        q = a + t[:, None] * ab
-        d = np.einsum("ij,ij->i", points - q, points - q)
-        better = d < best_d
-        best_q = np.where(better[:, None], q, best_q)
-        best_u = np.where(better, params[lo] + t * (params[lo + 1] - params[lo]), best_u)
-        best_d = np.where(better, d, best_d)
-        unit = ab / np.sqrt(np.maximum(len2, 1e-300))[:, None]
-        best_dir = np.where(better[:, None], unit, best_dir)
-    return best_q, best_u, best_dir
+    vertices: np.ndarray
+    squared: np.ndarray
+    params: np.ndarray
+    starts: np.ndarray
+    steps: np.ndarray
+    step2: np.ndarray
+    units: np.ndarray
+    dparams: np.ndarray
+
+
+def _polyline(vertices: np.ndarray, params: np.ndarray) -> _Polyline:
+    steps = np.diff(vertices, axis=0)
+    step2 = np.einsum("ij,ij->i", steps, steps)
+    units = steps / np.sqrt(np.maximum(step2, 1e-300))[:, None]
+    return _Polyline(vertices, np.einsum("ij,ij->i", vertices, vertices), params,
+                     vertices[:-1], steps, step2, units, np.diff(params))
+
+
+def _project(points: np.ndarray, line: _Polyline) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closest points on the two segments at each point's nearest vertex: ``(q, u, tangent)``
+    with ``u`` the polyline parameters and ``tangent`` the segments' unit directions."""
+    nearest = np.argmin(line.squared[None, :] - 2.0 * points @ line.vertices.T, axis=1)
+    last = line.starts.shape[0] - 1
+    lo = np.stack([np.maximum(nearest - 1, 0), np.minimum(nearest, last)])  # (2, n)
+    rel = points[None] - line.starts[lo]
+    t = np.einsum("kni,kni->kn", rel, line.steps[lo])
+    t = np.clip(np.divide(t, line.step2[lo], out=np.zeros_like(t), where=line.step2[lo] > 0),
+                0.0, 1.0)
+    diff = rel - t[..., None] * line.steps[lo]
+    pick = np.argmin(np.einsum("kni,kni->kn", diff, diff), axis=0)
+    cols = np.arange(points.shape[0])
+    seg = lo[pick, cols]
+    tp = t[pick, cols]
+    closest = line.starts[seg] + tp[:, None] * line.steps[seg]
+    return closest, line.params[seg] + tp * line.dparams[seg], line.units[seg]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[:, _YZX] * b[:, _ZXY] - a[:, _ZXY] * b[:, _YZX]
+
+
+_YZX = np.array([1, 2, 0])
+_ZXY = np.array([2, 0, 1])
 
 
 def _point_to_line_step(
-    moved: np.ndarray, closest: np.ndarray, tangent: np.ndarray, damping: float
+    moved: np.ndarray, closest: np.ndarray, tangent: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """One Gauss-Newton step of point-to-line ICP: ``(R, t)`` reducing the distances of the
-    points to the tangent lines at their closest points (sliding along the curve is free)."""
+    """One damped Gauss-Newton step of point-to-line ICP: ``(R, t)`` reducing the distances of
+    the points to the tangent lines at their closest points (sliding along them is free).
+
+    Each point gives two rows, along two unit normals of its tangent (the first towards the
+    point); the rotation is about the points' centroid.
+    """
     centre = moved.mean(axis=0)
     x = moved - centre
-    normal = np.eye(3)[None, :, :] - tangent[:, :, None] * tangent[:, None, :]
-    # Residual r = N (x + w × x + t - q); Jacobian wrt (w, t) is N [-[x]x, I].
-    skew = np.zeros((x.shape[0], 3, 3))
-    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -x[:, 2], x[:, 1], -x[:, 0]
-    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = x[:, 2], -x[:, 1], x[:, 0]
-    jac = np.concatenate([-skew, np.broadcast_to(np.eye(3), skew.shape)], axis=2)
-    jac = normal @ jac
-    residual = np.einsum("nij,nj->ni", normal, moved - closest)
-    hessian = np.einsum("nki,nkj->ij", jac, jac)
-    gradient = np.einsum("nki,nk->i", jac, residual)
-    hessian[np.diag_indices(6)] += damping * (np.trace(hessian) / 6.0 + 1e-300)
-    step = -np.linalg.solve(hessian, gradient)
+    offset = moved - closest
+    away = offset - tangent * np.einsum("ij,ij->i", offset, tangent)[:, None]
+    size = np.sqrt(np.einsum("ij,ij->i", away, away))
+    # Where a point sits on its line any normal does: the direction away from the centroid
+    # (frame-independent), else the tangent's x-y swap.
+    radial = x - tangent * np.einsum("ij,ij->i", x, tangent)[:, None]
+    swap = _cross(tangent, tangent[:, _YZX] + np.array([0.0, 0.0, 1e-3]))
+    radial_ok = np.einsum("ij,ij->i", radial, radial) > 1e-24
+    fallback = np.where(radial_ok[:, None], radial, swap)
+    first = np.where((size > 1e-12)[:, None], away, fallback)
+    first /= np.sqrt(np.einsum("ij,ij->i", first, first))[:, None]
+    second = _cross(tangent, first)
+    normals = np.concatenate([first, second])
+    jac = np.concatenate([_cross(np.concatenate([x, x]), normals), normals], axis=1)
+    residual = np.einsum("ij,ij->i", np.concatenate([offset, offset]), normals)
+    hessian = jac.T @ jac
+    hessian[_DIAGONAL] += _DAMPING * (np.trace(hessian) / 6.0 + 1e-300)
+    step = -np.linalg.solve(hessian, jac.T @ residual) * _OVER_RELAXATION
     w, t = step[:3], step[3:]
-    angle = float(np.linalg.norm(w))
+    angle = float(np.sqrt(w @ w))
     if angle > 0.0:
         k = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]) / angle
         rotation = np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
     else:
         rotation = np.eye(3)
     return rotation, centre + t - rotation @ centre
+
+
+_DIAGONAL = np.diag_indices(6)
 
 
 def icp(
@@ -108,17 +141,15 @@ def icp(
     samples where they are and after alignment, and the RMS distances [m] to the polyline
     before and after.
     """
-    target_sq = np.einsum("ij,ij->i", target, target)
+    line = _polyline(target, params)
     length = float(params[-1])
-    nearest = np.argmin(target_sq[None, :] - 2.0 * source @ target.T, axis=1)
-    closest, u_start, tangent = project_near(source, target, params, nearest)
+    closest, u_start, tangent = _project(source, line)
     u = u_start
     rms_start = float(np.sqrt(np.mean(np.sum((source - closest) ** 2, axis=1))))
     moved = source
     for iteration in range(iterations):
         if iteration:
-            nearest = np.argmin(target_sq[None, :] - 2.0 * moved @ target.T, axis=1)
-            closest, u, tangent = project_near(moved, target, params, nearest)
+            closest, u, tangent = _project(moved, line)
         keep = slice(None)
         if open_ends:
             inner = (u > 1e-9 * length) & (u < length * (1.0 - 1e-9))
@@ -127,18 +158,11 @@ def icp(
         if iteration < _POINT_TO_POINT:
             step_r, step_t = kabsch(moved[keep], closest[keep])
         else:
-            step_r, step_t = _point_to_line_step(
-                moved[keep], closest[keep], tangent[keep], _DAMPING
-            )
-        new = moved @ step_r.T + step_t
-        shift = float(np.max(np.abs(new - moved)))
-        moved = new
-        if shift < _TOLERANCE * spacing and iteration >= _POINT_TO_POINT:
-            break
+            step_r, step_t = _point_to_line_step(moved[keep], closest[keep], tangent[keep])
+        moved = moved @ step_r.T + step_t
     if iterations == 0:
         return u_start, u_start, rms_start, rms_start
-    nearest = np.argmin(target_sq[None, :] - 2.0 * moved @ target.T, axis=1)
-    closest, u, _ = project_near(moved, target, params, nearest)
+    closest, u, _ = _project(moved, line)
     rms = float(np.sqrt(np.mean(np.sum((moved - closest) ** 2, axis=1))))
     return u_start, u, rms_start, rms
 

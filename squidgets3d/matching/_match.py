@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from collections.abc import Sequence
 
@@ -16,7 +17,7 @@ from squidgets3d.matching._prepare import PreparedStroke, depth_metric, prepare_
 from squidgets3d.matching._prune import energy_lower_bounds
 from squidgets3d.matching._result import CurveMatch, EnergyTerms
 from squidgets3d.matching._rigid import homogeneous, kabsch
-from squidgets3d.matching._validate import check_inputs
+from squidgets3d.matching._validate import CheckedInput, check_inputs
 from squidgets3d.matching._weights import MatchWeights
 from squidgets3d.polyline import (
     arc_length_params,
@@ -81,6 +82,32 @@ def _match_curves(
 ) -> list[CurveMatch]:
     """:func:`match_curves`; ``prune=False`` matches every curve fully (for tests)."""
     checked = check_inputs(stroke, curves, closed, weights, eye, top_k, max_energy)
+    # Work relative to the stroke's centre: rounding then does not depend on where the scene
+    # sits (translation invariance to the last bits that decide nearest neighbours).
+    origin = checked.stroke.mean(axis=0)
+    stacked = checked.stacked - origin
+    checked = checked._replace(
+        stroke=checked.stroke - origin,
+        stacked=stacked,
+        curves=np.split(stacked, checked.starts[1:]),
+        eye=None if checked.eye is None else checked.eye - origin,
+    )
+    return [_moved(m, origin) for m in _match_centred(checked, weights, prune)]
+
+
+def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:
+    """The match of centred input back in the caller's coordinates."""
+    transform = match.transform.copy()
+    transform[:3, 3] += origin - transform[:3, :3] @ origin
+    return dataclasses.replace(
+        match,
+        curve_points=match.curve_points + origin,
+        stroke_points=match.stroke_points + origin,
+        transform=transform,
+    )
+
+
+def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) -> list[CurveMatch]:
     points = drop_duplicate_points(checked.stroke)
     metric = depth_metric(checked.eye, points.mean(axis=0), weights.depth)
     input_params = arc_length_params(points)

@@ -66,7 +66,7 @@ def smooth_polyline(points: np.ndarray, sigma_samples: float) -> np.ndarray:
     n = points.shape[0]
     if sigma_samples <= 0.3 or n < 3:
         return points.copy()
-    radius = min(int(np.ceil(3.0 * sigma_samples)), n - 1)
+    radius = min(int(np.ceil(3.0 * sigma_samples - 1e-9)), n - 1)
     offsets = np.arange(-radius, radius + 1)
     kernel = np.exp(-0.5 * (offsets / sigma_samples) ** 2)
     kernel /= kernel.sum()

@@ -33,7 +33,7 @@ def kabsch(
 
 
 def _rotation_from_covariance(h: np.ndarray) -> np.ndarray:
-    scale = float(np.abs(h).sum())
+    scale = float(np.sqrt(np.sum(h * h)))  # Frobenius: invariant under rotations
     h = h + np.eye(3) * (_REGULARISATION * scale + 1e-300)
     u, _, vt = np.linalg.svd(h)
     d = np.sign(np.linalg.det(vt.T @ u.T))
@@ -44,7 +44,7 @@ def _rotation_from_covariance(h: np.ndarray) -> np.ndarray:
 
 def rotations_from_covariances(h: np.ndarray) -> np.ndarray:
     """Batched :func:`kabsch` rotations for covariances ``h (..., 3, 3)``."""
-    scale = np.abs(h).sum(axis=(-2, -1))[..., None, None]
+    scale = np.sqrt(np.sum(h * h, axis=(-2, -1)))[..., None, None]
     h = h + np.eye(3) * (_REGULARISATION * scale + 1e-300)
     u, _, vt = np.linalg.svd(h)
     v = np.swapaxes(vt, -1, -2)
