@@ -98,7 +98,8 @@ def run(args: argparse.Namespace) -> int:
     summary = ", ".join(f"{n} {k}" for k, n in counts.items())
     print(
         f"{len(curves)} curves ({summary}) of {scene.name} from eye "
-        f"{np.round(eye, 3).tolist()} in {elapsed * 1e3:.1f} ms; wrote {path}"
+        f"{np.round(eye, 3).tolist()} in {elapsed * 1e3:.1f} ms (with the one-off tessellation); "
+        f"wrote {path}"
     )
     if args.json:
         payload = {
