@@ -19,6 +19,7 @@ _SUBCOMMANDS: tuple[str, ...] = (
     "scenes_cmd",
     "render_cmd",
     "curves_cmd",
+    "match_cmd",
 )
 
 

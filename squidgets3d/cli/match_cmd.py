@@ -1,0 +1,118 @@
+"""`squidgets3d match`: which curve of a file a stroke selects, as JSON.
+
+Input formats (see docs/matching.md):
+  STROKE.json  {"points": [[x, y, z], ...], "times": [t, ...]}       ("times" optional, [s])
+  CURVES.json  {"curves": [{"name": str, "points": [[x, y, z], ...], "closed": bool}, ...]}
+Output: {"matches": [{"name", "index", "energy", "coverage", "transform"}, ...]}, best first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from squidgets3d.cli._args import vector3
+from squidgets3d.errors import MatchInputError
+from squidgets3d.matching import PRESETS, MatchWeights, match_curves
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "match",
+        help="match a stroke against curves, print the matches as JSON",
+        description=(
+            "Match a 3D stroke against curves with the perceptual curve matcher and print "
+            '{"matches": [{"name", "index", "energy", "coverage", "transform"}]} best first. '
+            'STROKE.json holds {"points": [[x, y, z], ...]} (metres, optional "times" in '
+            'seconds); CURVES.json holds {"curves": [{"name", "points", "closed"}, ...]}.'
+        ),
+    )
+    p.add_argument("stroke", type=Path, metavar="STROKE.json", help="the stroke")
+    p.add_argument("curves", type=Path, metavar="CURVES.json", help="the curves")
+    p.add_argument("--preset", choices=PRESETS, default="one_stroke",
+                   help="workflow weights (default: one_stroke)")
+    p.add_argument("--device", choices=("controller", "pen", "mouse"), default="controller",
+                   help="input device adjustment (default: controller)")
+    p.add_argument("--top-k", type=_positive_int, default=None, metavar="K",
+                   help="print only the best K matches")
+    p.add_argument("--eye", type=vector3, default=None, metavar="X,Y,Z",
+                   help="viewer eye position [m]: depth error then weighs less")
+    p.add_argument("--all", action="store_true",
+                   help="keep matches above the rejection threshold too")
+    p.set_defaults(func=run)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def _read_json(path: Path, key: str) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise MatchInputError(f"{path}: not valid JSON ({exc.msg}, line {exc.lineno})") from exc
+    if not isinstance(data, dict) or key not in data:
+        raise MatchInputError(f'{path}: expected a JSON object with "{key}"')
+    return data
+
+
+def load_stroke(path: Path) -> list[Any]:
+    """The stroke's points from STROKE.json (``times``, when present, must match in count)."""
+    data = _read_json(path, "points")
+    points, times = data["points"], data.get("times")
+    if not isinstance(points, list):
+        raise MatchInputError(f'{path}: "points" must be a list of [x, y, z]')
+    if times is not None and (not isinstance(times, list) or len(times) != len(points)):
+        raise MatchInputError(f'{path}: "times" must list one time per point')
+    return points
+
+
+def load_curves(path: Path) -> tuple[list[str], list[Any], list[bool]]:
+    """Names, points and closed flags from CURVES.json."""
+    entries = _read_json(path, "curves")["curves"]
+    if not isinstance(entries, list):
+        raise MatchInputError(f'{path}: "curves" must be a list')
+    names, points, closed = [], [], []
+    for i, entry in enumerate(entries):
+        if not isinstance(entry, dict) or "points" not in entry:
+            raise MatchInputError(f'{path}: curves[{i}] must be an object with "points"')
+        names.append(str(entry.get("name", f"curve{i}")))
+        points.append(entry["points"])
+        flag = entry.get("closed", False)
+        if not isinstance(flag, bool):
+            raise MatchInputError(f'{path}: curves[{i}].closed must be true or false')
+        closed.append(flag)
+    return names, points, closed
+
+
+def run(args: argparse.Namespace) -> int:
+    stroke = load_stroke(args.stroke)
+    names, curves, closed = load_curves(args.curves)
+    weights = MatchWeights.preset(args.preset, args.device)
+    matches = match_curves(
+        stroke, curves, closed=closed, weights=weights, eye=args.eye, top_k=args.top_k,
+        max_energy=math.inf if args.all else None,
+    )
+    out = {
+        "matches": [
+            {
+                "name": names[m.index],
+                "index": m.index,
+                "energy": round(m.energy, 6),
+                "coverage": round(m.coverage, 6),
+                "transform": [[round(v, 9) for v in row] for row in m.transform.tolist()],
+            }
+            for m in matches
+        ]
+    }
+    print(json.dumps(out, indent=2))
+    return 0
