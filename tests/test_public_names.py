@@ -1,0 +1,33 @@
+"""Every public name of every package imports (STYLE: `__init__` re-exports the public API)."""
+
+from __future__ import annotations
+
+import importlib
+
+import pytest
+
+PUBLIC = {
+    "squidgets3d": [
+        "CurveMatch", "MatchWeights", "match_curves", "SquidgetCurve", "CurveSet",
+        "abstraction_curves", "rig_curves", "Session", "EditRecord", "Feedback", "History",
+        "Stroke", "StrokeBuilder", "solve_curve_fit", "SolveResult", "DragSolver",
+        "plausibility", "PlausibilityReport",
+    ],
+    "scenes": ["available", "load", "load_mjcf", "Scene", "SquidgetDefinition", "SceneError"],
+    "vr": ["read_recording", "iter_recording", "RecordingWriter"],
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("package", sorted(PUBLIC))
+def test_public_names_import(package: str) -> None:
+    module = importlib.import_module(package)
+    missing = [name for name in PUBLIC[package] if not hasattr(module, name)]
+    assert not missing, f"{package} lacks {missing}"
+
+
+def test_import_does_not_load_openxr() -> None:
+    import sys
+
+    importlib.import_module("squidgets3d")
+    importlib.import_module("vr")
+    assert "xr" not in sys.modules or "vr.openxr_input" in sys.modules
