@@ -1,10 +1,10 @@
 """`Workspace`: a private copy of a scene's model where constraints are linearised.
 
-The copy differs from the scene's model only where the solve needs it to: every contact is
-frictionless (one `efc` row per contact, its normal), only the geom pairs declared by
-non-penetration constraints collide, those geoms carry an activation margin so contacts
-appear before they touch, and joint limits and friction loss are disabled in MuJoCo (joint
-limits are rows of our own). The scene's model and data are never modified.
+The copy differs from the scene's model only where the solve needs it to: joint limits and
+friction loss are disabled in MuJoCo (joint limits are rows of our own), and contacts are
+off unless collision pairs are given (then only those pairs collide, frictionless, with an
+activation margin). Non-penetration measures distances with `mj_geomDistance` instead, so
+the constraint builder passes no pairs. The scene's model and data are never modified.
 
 Copying a model and allocating its data takes milliseconds, so workspaces are cached per
 source model and collision configuration (`workspace_for`).

@@ -12,7 +12,7 @@ minimum-norm QP steps). A step is kept only if it lowers the merit (fit + pull +
 penalty on constraint residuals); a rejected step shrinks the trust box. The iterations
 stop when every point is within tol/10 of its target, when the steps stall, or after
 `max_iters`. The final projection (minimum-norm QP steps onto the linearised
-constraints) brings equalities to 1e-5 and inequalities back to h >= 0. If the result
+constraints) brings equalities to 1e-6 and inequalities back to h >= 0. If the result
 still violates a constraint, the start pose is projected and returned instead: never a
 pose outside the constraints when the start was inside them. Joint values are clipped to
 their ranges after every step, so limits hold exactly, not to the QP's tolerance.
@@ -39,7 +39,8 @@ PENALTY = 10.0  # merit weight of constraint residuals [per m or rad]
 DAMPING = 1e-6  # Levenberg-Marquardt term on |dq|^2
 INITIAL_RADIUS = 0.25  # [rad or m]
 MAX_RADIUS = 0.5
-PROJECTION_TOL = 1e-5  # equality rows after the projection [m or rad]
+PROJECTION_TOL = 1e-6  # equality rows after the final projection [m or rad]
+CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalised mid-solve
 PROJECTION_ITERS = 10
 CORRECTION_ITERS = 2
 RANK_RTOL = 1e-4
@@ -130,7 +131,7 @@ class Linearizer:
             rows = c.compute_equality(ws)
             a_rows.append(rows.jacobian[:, dofs])
             r_rows.append(rows.residual)
-            penalty += float(np.abs(rows.residual).sum())
+            penalty += float(np.maximum(np.abs(rows.residual) - CORRECTION_TOL, 0.0).sum())
         for c in self.inequalities:
             rows = c.compute_qp_inequalities(ws)
             g_rows.append(rows.G[:, dofs])
@@ -202,7 +203,7 @@ def _correct(lin: Linearizer, pt: _Point, radius: float) -> _Point:
     (the step's own equality rows are only first-order exact), so the merit judges the step
     and not its curvature error (the Maratos effect)."""
     for _ in range(CORRECTION_ITERS):
-        if pt.equality_residual <= PROJECTION_TOL and pt.inequality_violation <= 1e-9:
+        if pt.equality_residual <= CORRECTION_TOL and pt.inequality_violation <= 1e-9:
             break
         dq = lin.projection_step(pt, radius)
         if dq is None:
@@ -307,7 +308,7 @@ def iterate(
     while iterations < max_iters:
         if (
             float(pt.distances.max()) <= 0.1 * tol
-            and pt.equality_residual <= PROJECTION_TOL
+            and pt.equality_residual <= CORRECTION_TOL
             and pt.inequality_violation <= 1e-9
         ):
             status = "reached"

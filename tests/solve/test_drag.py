@@ -37,7 +37,7 @@ def test_drag_matches_a_full_solve_at_rest(scene: scenes.Scene) -> None:
     scene.reset("stance")
     drag = DragSolver(scene, axe_curve(scene), points=[0, 3])
     result = drag.update(drag.grab_points)
-    assert result.fit_error.max < 1e-6
+    assert result.fit_error.max < 1e-5  # the projection tightens the keyframe's 7 um grip gap
     np.testing.assert_allclose(result.q, scene.qpos, atol=1e-4)
 
 
