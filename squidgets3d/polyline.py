@@ -144,7 +144,9 @@ def closest_points_on_polyline(
     len2 = np.einsum("ij,ij->i", ab, ab)
     rel = q[:, None, :] - a[None, :, :]
     t = np.divide(
-        np.einsum("kij,ij->ki", rel, ab), len2, out=np.zeros((q.shape[0], a.shape[0])),
+        np.einsum("kij,ij->ki", rel, ab),
+        len2,
+        out=np.zeros((q.shape[0], a.shape[0])),
         where=len2 > 0,
     )
     np.clip(t, 0.0, 1.0, out=t)

@@ -32,16 +32,35 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("stroke", type=Path, metavar="STROKE.json", help="the stroke")
     p.add_argument("curves", type=Path, metavar="CURVES.json", help="the curves")
-    p.add_argument("--preset", choices=PRESETS, default="one_stroke",
-                   help="workflow weights (default: one_stroke)")
-    p.add_argument("--device", choices=("controller", "pen", "mouse"), default="controller",
-                   help="input device adjustment (default: controller)")
-    p.add_argument("--top-k", type=_positive_int, default=None, metavar="K",
-                   help="print only the best K matches")
-    p.add_argument("--eye", type=vector3, default=None, metavar="X,Y,Z",
-                   help="viewer eye position [m]: depth error then weighs less")
-    p.add_argument("--all", action="store_true",
-                   help="keep matches above the rejection threshold too")
+    p.add_argument(
+        "--preset",
+        choices=PRESETS,
+        default="one_stroke",
+        help="workflow weights (default: one_stroke)",
+    )
+    p.add_argument(
+        "--device",
+        choices=("controller", "pen", "mouse"),
+        default="controller",
+        help="input device adjustment (default: controller)",
+    )
+    p.add_argument(
+        "--top-k",
+        type=_positive_int,
+        default=None,
+        metavar="K",
+        help="print only the best K matches",
+    )
+    p.add_argument(
+        "--eye",
+        type=vector3,
+        default=None,
+        metavar="X,Y,Z",
+        help="viewer eye position [m]: depth error then weighs less",
+    )
+    p.add_argument(
+        "--all", action="store_true", help="keep matches above the rejection threshold too"
+    )
     p.set_defaults(func=run)
 
 
@@ -89,7 +108,7 @@ def load_curves(path: Path) -> tuple[list[str], list[Any], list[bool]]:
         points.append(entry["points"])
         flag = entry.get("closed", False)
         if not isinstance(flag, bool):
-            raise MatchInputError(f'{path}: curves[{i}].closed must be true or false')
+            raise MatchInputError(f"{path}: curves[{i}].closed must be true or false")
         closed.append(flag)
     return names, points, closed
 
@@ -99,7 +118,12 @@ def run(args: argparse.Namespace) -> int:
     names, curves, closed = load_curves(args.curves)
     weights = MatchWeights.preset(args.preset, args.device)
     matches = match_curves(
-        stroke, curves, closed=closed, weights=weights, eye=args.eye, top_k=args.top_k,
+        stroke,
+        curves,
+        closed=closed,
+        weights=weights,
+        eye=args.eye,
+        top_k=args.top_k,
         max_energy=math.inf if args.all else None,
     )
     out = {

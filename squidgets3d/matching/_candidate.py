@@ -27,12 +27,17 @@ from squidgets3d.matching._weights import MatchWeights
 _ICP_STRIDE = 3
 # ICP's alignment is used when it reduces the RMS distance to the curve to this share.
 _ICP_GAIN = 0.7
+# Above this ICP rotation [rad], the unmoved correspondence is scored too.
+_ICP_TURN = np.radians(20.0)
 
 
 def _view_corners(view: CurveView, spacing: float, weights: MatchWeights) -> Corners:
     return detect_corners(
-        view.points, view.params, spacing,
-        min_angle=weights.corner_angle, corner_scale=weights.corner_scale,
+        view.points,
+        view.params,
+        spacing,
+        min_angle=weights.corner_angle,
+        corner_scale=weights.corner_scale,
     )
 
 
@@ -83,11 +88,92 @@ def match_curve(
     margin = _corner_margin(length_p, stroke.spacing)
     # ICP, unless it hardly explains the stroke better than where it was drawn: then the
     # stroke lies on the curve as drawn, and moving it would only slide it along a symmetric
-    # shape (arcs, circles, helices), making rotation that is not there.
-    u_start, u_icp, rms_start, rms_icp = icp(
-        samples, base.points, base.params, open_ends=not curve.closed, spacing=spacing
+    # shape (arcs, circles, helices), making rotation that is not there. When ICP turns the
+    # stroke a lot (a far local minimum), the correspondence where it was drawn competes.
+    fit = icp(samples, base.points, base.params, open_ends=not curve.closed, spacing=spacing)
+    if fit.rms > _ICP_GAIN * fit.rms_start:
+        tries = [fit.u_start]
+    elif fit.angle > _ICP_TURN:
+        tries = [fit.u, fit.u_start]
+    else:
+        tries = [fit.u]
+    best: Scored | None = None
+    candidates: list[tuple[CurveView, np.ndarray]] = []
+    for u in tries:
+        scored, dp_candidates = _score_arc_map(
+            stroke, curve, u, sample_s, spacing, views, weights, metric, m, margin,
+            shape, residual,
+        )
+        if best is None or scored.energy < best.energy:
+            best, candidates = scored, dp_candidates
+    assert best is not None
+    if m == 0 or all(b.size == 0 for _, b in candidates):
+        return best
+    dp_best = None
+    for view, b in candidates:
+        if b.size == 0:
+            continue
+        costs = corner_costs(
+            stroke.points,
+            stroke.params,
+            stroke_corners.params,
+            view.points,
+            view.params,
+            b,
+            metric,
+            weights.translation,
+            weights.rotation,
+        )
+        found = match_corners(
+            stroke_corners.params,
+            b,
+            costs,
+            length_p,
+            length_q,
+            corner=weights.corner,
+            shape=shape,
+            margin=margin,
+        )
+        if dp_best is None or (
+            found.corner_energy + found.shape_energy
+            < dp_best[1].corner_energy + dp_best[1].shape_energy
+        ):
+            dp_best = (view, found)
+    assert dp_best is not None
+    view, found = dp_best
+    scored = score_correspondence(
+        stroke,
+        view,
+        curve,
+        found.anchors,
+        metric,
+        translation=weights.translation,
+        rotation=weights.rotation,
+        residual=residual,
+        corner_energy=found.corner_energy,
+        shape_energy=found.shape_energy,
     )
-    u = u_icp if rms_icp <= _ICP_GAIN * rms_start else u_start
+    return scored if scored.energy < best.energy else best
+
+
+def _score_arc_map(
+    stroke: PreparedStroke,
+    curve: CurveGeometry,
+    u: np.ndarray,
+    sample_s: np.ndarray,
+    spacing: float,
+    views: dict[float, tuple[CurveView, np.ndarray]],
+    weights: MatchWeights,
+    metric: np.ndarray,
+    m: int,
+    margin: float,
+    shape: float,
+    residual: float,
+) -> tuple[Scored, list[tuple[CurveView, np.ndarray]]]:
+    """Score the arc-length correspondence fitted to closest-point parameters ``u``; also
+    return the views (with their corners) the corner DP should try."""
+    length_p = float(stroke.params[-1])
+    length_q = float(curve.params[-1])
     if curve.closed:
         u = unwrap_closed(u, length_q)
         direction, _ = fit_arc_map(sample_s, u, length_q, open_ends=False, spacing=spacing)
@@ -105,37 +191,11 @@ def match_curve(
         candidates = [views[1.0], views[-1.0]]
     anchors = _anchors_from_map(arc, length_p, length_q)
     ds, du = np.diff(anchors, axis=0)[0]
-    best = score_correspondence(
+    scored = score_correspondence(
         stroke, view, curve, anchors, metric,
         translation=weights.translation, rotation=weights.rotation, residual=residual,
         corner_energy=weights.corner
         * (m + _corners_inside(b, anchors[0, 1], anchors[1, 1], margin)),
         shape_energy=shape * (abs(ds - du) + (length_p - ds)),
     )
-    if m == 0 or all(b.size == 0 for _, b in candidates):
-        return best
-    dp_best = None
-    for view, b in candidates:
-        if b.size == 0:
-            continue
-        costs = corner_costs(
-            stroke.points, stroke.params, stroke_corners.params, view.points, view.params, b,
-            metric, weights.translation, weights.rotation,
-        )
-        found = match_corners(
-            stroke_corners.params, b, costs, length_p, length_q,
-            corner=weights.corner, shape=shape, margin=margin,
-        )
-        if dp_best is None or (
-            found.corner_energy + found.shape_energy
-            < dp_best[1].corner_energy + dp_best[1].shape_energy
-        ):
-            dp_best = (view, found)
-    assert dp_best is not None
-    view, found = dp_best
-    scored = score_correspondence(
-        stroke, view, curve, found.anchors, metric,
-        translation=weights.translation, rotation=weights.rotation, residual=residual,
-        corner_energy=found.corner_energy, shape_energy=found.shape_energy,
-    )
-    return scored if scored.energy < best.energy else best
+    return scored, candidates

@@ -44,8 +44,13 @@ def match_click(
         # The parameter is measured along the metric-mapped polyline: convert it.
         mapped = np.linalg.norm(np.diff(polyline @ metric.T, axis=0), axis=1)
         plain = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
-        s = float(np.interp(params[0], np.concatenate([[0], np.cumsum(mapped)]),
-                            np.concatenate([[0], np.cumsum(plain)])))
+        s = float(
+            np.interp(
+                params[0],
+                np.concatenate([[0], np.cumsum(mapped)]),
+                np.concatenate([[0], np.cumsum(plain)]),
+            )
+        )
         on_curve = _point_at(polyline, plain, s)
         length = float(plain.sum())
         if closed[index] and s >= length:

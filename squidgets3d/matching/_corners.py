@@ -147,8 +147,7 @@ def detect_corners(
             break
     indices = np.array(sorted(kept), dtype=int)
     full = _turning(points, k)
-    return Corners(indices, params[indices] + spacing * _tent_offsets(full, indices),
-                   full[indices])
+    return Corners(indices, params[indices] + spacing * _tent_offsets(full, indices), full[indices])
 
 
 def _tent_offsets(turn: np.ndarray, indices: np.ndarray) -> np.ndarray:

@@ -52,8 +52,9 @@ def corner_costs(
     ends = np.concatenate([[0.0], a, [length_p]])
     back = a - ends[:-2]
     ahead = ends[2:] - a
-    p_at = points_at_arc_length(stroke_points, np.concatenate([a, a - back, a + ahead]),
-                                params=stroke_params)
+    p_at = points_at_arc_length(
+        stroke_points, np.concatenate([a, a - back, a + ahead]), params=stroke_params
+    )
     m, k = a.shape[0], b.shape[0]
     po, pb, pf = p_at[:m], p_at[m : 2 * m], p_at[2 * m :]
     # Curve frame points at the same arc-length offsets from each curve corner.
@@ -96,8 +97,10 @@ def match_corners(
     )
     after_reach = length_p - a
     after = np.array(
-        [[np.count_nonzero(b[j + 1 :] < b[j] + after_reach[i] - margin) for j in range(k)]
-         for i in range(m)]
+        [
+            [np.count_nonzero(b[j + 1 :] < b[j] + after_reach[i] - margin) for j in range(k)]
+            for i in range(m)
+        ]
     )
     start = corner * (np.arange(m)[:, None] + before) + shape * np.maximum(
         0.0, a[:, None] - b[None, :]

@@ -21,6 +21,11 @@ from squidgets3d.matching._rigid import rotation_angle, rotations_from_covarianc
 from squidgets3d.polyline import closest_points_on_polyline, points_at_arc_length
 
 
+# Pull of the segments' rigid fits towards no rotation (share of the covariance): rotation the
+# segment's shape does not determine (a straight segment spinning about itself) costs nothing.
+_ROTATION_PRIOR = 0.05
+
+
 class CurveGeometry(NamedTuple):
     """An input curve: ``polyline (m, 3)`` [m] (closed ones with the first point repeated
     last), its arc length ``params (m,)`` [m], ``metric_polyline (m, 3)`` the polyline mapped
@@ -92,7 +97,7 @@ def score_correspondence(
     pc = p - p_mean[seg]
     qc = q - q_mean[seg]
     cov = np.add.reduceat(qc[:, :, None] * pc[:, None, :], samples.starts, axis=0)
-    rotations = rotations_from_covariances(cov)
+    rotations = rotations_from_covariances(cov, _ROTATION_PRIOR)
     angles = rotation_angle(rotations)
     fitted = np.einsum("nij,nj->ni", rotations[seg], qc) - pc
     err = fitted @ metric.T

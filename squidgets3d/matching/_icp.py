@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from squidgets3d.matching._rigid import kabsch
+from squidgets3d.matching._rigid import kabsch, rotation_angle
 
 # A fixed number of iterations (no early stop): the result is then a continuous function of
 # the input, which keeps matching invariant to rigid motions beyond rounding.
@@ -27,6 +27,18 @@ _OVER_RELAXATION = 1.4
 ICP_SAMPLES = 32
 # Bounds of the arc-length ratio between matched curve and stroke.
 SLOPE_RANGE = (0.6, 1.67)
+_SLOPES = np.array([0.65, 0.8, 1.0, 1.25, 1.55])
+
+
+class IcpResult(NamedTuple):
+    """ICP outcome: closest-point parameters before (``u_start``) and after (``u``) [m], RMS
+    distances before and after [m], and the rotation ``angle`` [rad] of the alignment."""
+
+    u_start: np.ndarray
+    u: np.ndarray
+    rms_start: float
+    rms: float
+    angle: float
 
 
 class ArcMap(NamedTuple):
@@ -53,8 +65,16 @@ def _polyline(vertices: np.ndarray, params: np.ndarray) -> _Polyline:
     steps = np.diff(vertices, axis=0)
     step2 = np.einsum("ij,ij->i", steps, steps)
     units = steps / np.sqrt(np.maximum(step2, 1e-300))[:, None]
-    return _Polyline(vertices, np.einsum("ij,ij->i", vertices, vertices), params,
-                     vertices[:-1], steps, step2, units, np.diff(params))
+    return _Polyline(
+        vertices,
+        np.einsum("ij,ij->i", vertices, vertices),
+        params,
+        vertices[:-1],
+        steps,
+        step2,
+        units,
+        np.diff(params),
+    )
 
 
 def _project(points: np.ndarray, line: _Polyline) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -65,8 +85,9 @@ def _project(points: np.ndarray, line: _Polyline) -> tuple[np.ndarray, np.ndarra
     lo = np.stack([np.maximum(nearest - 1, 0), np.minimum(nearest, last)])  # (2, n)
     rel = points[None] - line.starts[lo]
     t = np.einsum("kni,kni->kn", rel, line.steps[lo])
-    t = np.clip(np.divide(t, line.step2[lo], out=np.zeros_like(t), where=line.step2[lo] > 0),
-                0.0, 1.0)
+    t = np.clip(
+        np.divide(t, line.step2[lo], out=np.zeros_like(t), where=line.step2[lo] > 0), 0.0, 1.0
+    )
     diff = rel - t[..., None] * line.steps[lo]
     pick = np.argmin(np.einsum("kni,kni->kn", diff, diff), axis=0)
     cols = np.arange(points.shape[0])
@@ -127,9 +148,14 @@ _DIAGONAL = np.diag_indices(6)
 
 
 def icp(
-    source: np.ndarray, target: np.ndarray, params: np.ndarray, *, open_ends: bool,
-    spacing: float, iterations: int = ICP_ITERATIONS,
-) -> tuple[np.ndarray, np.ndarray, float, float]:
+    source: np.ndarray,
+    target: np.ndarray,
+    params: np.ndarray,
+    *,
+    open_ends: bool,
+    spacing: float,
+    iterations: int = ICP_ITERATIONS,
+) -> IcpResult:
     """ICP of ``source (n, 3)`` onto the polyline ``target (m, 3)`` (parameters ``params``).
 
     ICP against the closest points on the (densely sampled) polyline (point-to-point, then
@@ -137,9 +163,9 @@ def icp(
     ``open_ends``, pairs landing on an end of the target are left out (the stroke may run
     past the curve's end) unless fewer than three pairs would remain. Deterministic.
 
-    Returns ``(u_start, u, rms_start, rms)``: the closest-point parameters ``(n,)`` [m] of the
-    samples where they are and after alignment, and the RMS distances [m] to the polyline
-    before and after.
+    Returns the closest-point parameters ``(n,)`` [m] of the samples where they are and after
+    alignment, the RMS distances [m] to the polyline before and after, and the angle [rad] of
+    the alignment.
     """
     line = _polyline(target, params)
     length = float(params[-1])
@@ -161,16 +187,21 @@ def icp(
             step_r, step_t = _point_to_line_step(moved[keep], closest[keep], tangent[keep])
         moved = moved @ step_r.T + step_t
     if iterations == 0:
-        return u_start, u_start, rms_start, rms_start
+        return IcpResult(u_start, u_start, rms_start, rms_start, 0.0)
     closest, u, _ = _project(moved, line)
     rms = float(np.sqrt(np.mean(np.sum((moved - closest) ** 2, axis=1))))
-    return u_start, u, rms_start, rms
+    rotation, _ = kabsch(source, moved)
+    return IcpResult(u_start, u, rms_start, rms, float(rotation_angle(rotation)))
 
 
 def fit_arc_map(
     s: np.ndarray, u: np.ndarray, length: float, *, open_ends: bool, spacing: float
 ) -> tuple[float, ArcMap]:
     """Fit the arc-length map to closest-point parameters ``u (n,)`` of stroke samples ``s``.
+
+    Robust to closest points that jump (between the turns of a helix, across a bend): each
+    direction and a few slopes get the median offset, the one with the least median absolute
+    residual wins (slopes far from 1 pay a little), then the slope is refitted on its inliers.
 
     Returns ``(direction, map)``: direction ``+1`` when the stroke runs along the view,
     ``-1`` against it (then the map is for the reversed view, ``u' = length - u``).
@@ -181,14 +212,25 @@ def fit_arc_map(
         if np.count_nonzero(valid) < 2:
             valid[:] = True
     sv, uv = s[valid], u[valid]
-    ds = sv - sv.mean()
-    var = float(ds @ ds)
-    raw = float(ds @ (uv - uv.mean())) / var if var > 0 else 1.0
-    direction = 1.0 if raw >= 0.0 else -1.0
+    signed = np.concatenate([_SLOPES, -_SLOPES])
+    residual = uv[None, :] - signed[:, None] * sv[None, :]
+    offsets = np.median(residual, axis=1)
+    spread = np.median(np.abs(residual - offsets[:, None]), axis=1)
+    cost = (spread + 0.05 * spacing) * (1.0 + 0.25 * np.abs(np.log(np.abs(signed))))
+    pick = int(np.argmin(cost))
+    direction = 1.0 if signed[pick] > 0 else -1.0
     if direction < 0:
         uv = length - uv
-    slope = float(np.clip(abs(raw), *SLOPE_RANGE))
-    offset = float(np.median(uv - slope * sv))
+    slope = float(abs(signed[pick]))
+    offset = float(length - offsets[pick]) if direction < 0 else float(offsets[pick])
+    inliers = np.abs(uv - (slope * sv + offset)) <= 3.0 * spread[pick] + spacing
+    if np.count_nonzero(inliers) >= 3:
+        si, ui = sv[inliers], uv[inliers]
+        ds = si - si.mean()
+        var = float(ds @ ds)
+        if var > 0:
+            slope = float(np.clip(ds @ (ui - ui.mean()) / var, *SLOPE_RANGE))
+            offset = float(np.median(ui - slope * si))
     return direction, ArcMap(slope, offset)
 
 

@@ -64,8 +64,14 @@ def match_curves(
         MatchInputError: (a ``ValueError``) on malformed input, naming the argument.
     """
     return _match_curves(
-        stroke, curves, closed=closed, weights=weights, eye=eye, top_k=top_k,
-        max_energy=max_energy, prune=True,
+        stroke,
+        curves,
+        closed=closed,
+        weights=weights,
+        eye=eye,
+        top_k=top_k,
+        max_energy=max_energy,
+        prune=True,
     )
 
 
@@ -113,28 +119,50 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
     input_params = arc_length_params(points)
     if points.shape[0] == 1 or input_params[-1] < weights.click_radius:
         click = points.mean(axis=0)
-        bounds = energy_lower_bounds(
-            click[None, :], checked.stacked, checked.starts, checked.closed, metric,
-            weights.translation,
-        ) if prune else np.zeros(len(checked.curves))
+        bounds = (
+            energy_lower_bounds(
+                click[None, :],
+                checked.stacked,
+                checked.starts,
+                checked.closed,
+                metric,
+                weights.translation,
+            )
+            if prune
+            else np.zeros(len(checked.curves))
+        )
         found = match_click(
-            click, checked.curves, checked.closed, bounds, metric,
-            translation=weights.translation, click_radius=weights.click_radius,
+            click,
+            checked.curves,
+            checked.closed,
+            bounds,
+            metric,
+            translation=weights.translation,
+            click_radius=weights.click_radius,
             max_energy=checked.max_energy,
         )
         return _finish(found, checked.top_k)
     prepared = prepare_stroke(
-        points, smoothing=weights.smoothing, min_angle=weights.corner_angle,
+        points,
+        smoothing=weights.smoothing,
+        min_angle=weights.corner_angle,
         corner_scale=weights.corner_scale,
     )
     corners = detect_corners(
-        prepared.points, prepared.params, prepared.spacing,
-        min_angle=weights.corner_angle, corner_scale=weights.corner_scale,
+        prepared.points,
+        prepared.params,
+        prepared.spacing,
+        min_angle=weights.corner_angle,
+        corner_scale=weights.corner_scale,
     )
     count = len(checked.curves)
     if prune:
         bounds = energy_lower_bounds(
-            prepared.spatial, checked.stacked, checked.starts, checked.closed, metric,
+            prepared.spatial,
+            checked.stacked,
+            checked.starts,
+            checked.closed,
+            metric,
             weights.translation,
         )
     else:
@@ -160,8 +188,10 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
     scored.sort(key=lambda item: (item[0], item[1]))
     if checked.top_k is not None:
         del scored[checked.top_k :]
-    return [_to_match(index, result, geometry, prepared, points, input_params)
-            for _, index, result, geometry in scored]
+    return [
+        _to_match(index, result, geometry, prepared, points, input_params)
+        for _, index, result, geometry in scored
+    ]
 
 
 def _geometry(curve: np.ndarray, closed: bool, metric: np.ndarray) -> CurveGeometry:

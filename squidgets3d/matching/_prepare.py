@@ -96,9 +96,7 @@ def prepare_stroke(
     input_params = arc_length_params(points)
     length = float(input_params[-1])
     smooth, params, grid, spacing = _even_smooth(points, input_params, 0.0, length, smoothing)
-    start, end = find_hooks(
-        smooth, params, spacing, min_angle=min_angle, corner_scale=corner_scale
-    )
+    start, end = find_hooks(smooth, params, spacing, min_angle=min_angle, corner_scale=corner_scale)
     if start > 0.0 or end < float(params[-1]):
         # Back to input arc length (smoothing changes lengths a little), then redo.
         a, b = np.interp([start, end], params, grid)

@@ -73,6 +73,11 @@ class CurveMatch:
             raise MatchInputError(f"transform: expected (4, 4), got {self.transform.shape}")
         if not 0.0 <= self.coverage <= 1.0:
             raise MatchInputError(f"coverage: expected in [0, 1], got {self.coverage}")
-        for array in (self.curve_params, self.stroke_params, self.curve_points,
-                      self.stroke_points, self.transform):
+        for array in (
+            self.curve_params,
+            self.stroke_params,
+            self.curve_points,
+            self.stroke_points,
+            self.transform,
+        ):
             array.setflags(write=False)

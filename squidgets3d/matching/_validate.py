@@ -102,13 +102,20 @@ def check_inputs(
         eye_array = _float_array(eye, "eye")
         if eye_array.shape != (3,) or not np.all(np.isfinite(eye_array)):
             raise MatchInputError(f"eye: expected 3 finite numbers [m], got {eye!r}")
-    if top_k is not None and (isinstance(top_k, bool) or not isinstance(top_k, int | np.integer)
-                              or top_k < 1):
+    if top_k is not None and (
+        isinstance(top_k, bool) or not isinstance(top_k, int | np.integer) or top_k < 1
+    ):
         raise MatchInputError(f"top_k: expected None or an integer >= 1, got {top_k!r}")
     limit = weights.max_energy if max_energy is None else max_energy
     if not isinstance(limit, int | float | np.floating) or math.isnan(limit):
         raise MatchInputError(f"max_energy: expected None or a number, got {max_energy!r}")
     return CheckedInput(
-        points, arrays, stacked, starts, flags, eye_array,
-        None if top_k is None else int(top_k), float(limit),
+        points,
+        arrays,
+        stacked,
+        starts,
+        flags,
+        eye_array,
+        None if top_k is None else int(top_k),
+        float(limit),
     )

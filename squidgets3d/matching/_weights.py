@@ -138,7 +138,12 @@ _PRESETS: dict[str, MatchWeights] = {
     # Select-then-drag: a quick, coarse selection stroke close to the curve; its shape is
     # sloppy (fast strokes), so residual and corners count less and space a lot.
     "drag": MatchWeights(
-        corner=0.5, translation=40.0, rotation=1.5, shape=5.0, residual=0.5, max_energy=10.0,
+        corner=0.5,
+        translation=40.0,
+        rotation=1.5,
+        shape=5.0,
+        residual=0.5,
+        max_energy=10.0,
         click_radius=0.03,
     ),
 }
@@ -151,7 +156,11 @@ _DEVICE_ADJUSTMENTS: dict[str, dict[str, float]] = {
     # smaller noise), finer corners (scale x0.7), smaller clicks, depth nearly as good as
     # lateral (depth weight x2, i.e. 0.8).
     "pen": {
-        "corner": 1.5, "residual": 4.0, "corner_scale": 0.7, "click_radius": 0.5, "depth": 2.0,
+        "corner": 1.5,
+        "residual": 4.0,
+        "corner_scale": 0.7,
+        "click_radius": 0.5,
+        "depth": 2.0,
     },
     # Mouse or trackpad: jittery, imprecise shapes (corner x0.5, residual x0.5), corners only
     # at coarser scale (x1.5), more smoothing (x1.5).

@@ -67,6 +67,7 @@ def test_scripted_stroke_reads_back_through_openxr(monado: MonadoService, start_
         remote.send_controller("right", controller_at(path[0], 0.0))
         time.sleep(0.2)
         remote.send_controller("right", controller_at(path[0], 0.9))  # trigger down
+        time.sleep(0.1)  # hold it: a loaded machine must still read the first point pressed
         for pose in path:
             remote.send_controller("right", controller_at(pose, 0.9))
             time.sleep(HOLD)

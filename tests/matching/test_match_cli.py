@@ -17,10 +17,16 @@ NAMES = ["bent", "spiral", "zigzag", "blob"]
 def files(tmp_path: Path) -> tuple[Path, Path]:
     curves, closed = scene()
     curves_file = tmp_path / "curves.json"
-    curves_file.write_text(json.dumps({"curves": [
-        {"name": n, "points": c.tolist(), "closed": f}
-        for n, c, f in zip(NAMES, curves, closed, strict=True)
-    ]}))
+    curves_file.write_text(
+        json.dumps(
+            {
+                "curves": [
+                    {"name": n, "points": c.tolist(), "closed": f}
+                    for n, c, f in zip(NAMES, curves, closed, strict=True)
+                ]
+            }
+        )
+    )
     stroke = part(curves[3], True, 0.9, 1.2, 80)
     stroke_file = tmp_path / "stroke.json"
     stroke_file.write_text(json.dumps({"points": stroke.tolist(), "times": list(range(80))}))
@@ -31,8 +37,22 @@ def test_prints_the_matches_as_json(
     files: tuple[Path, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:
     stroke, curves = files
-    assert main(["match", str(stroke), str(curves), "--top-k", "2", "--preset", "select",
-                 "--eye", "0,0,2"]) == 0
+    assert (
+        main(
+            [
+                "match",
+                str(stroke),
+                str(curves),
+                "--top-k",
+                "2",
+                "--preset",
+                "select",
+                "--eye",
+                "0,0,2",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert [m["name"] for m in out["matches"]] == ["blob"]  # the rest is rejected
     best = out["matches"][0]
@@ -53,7 +73,9 @@ def test_prints_the_matches_as_json(
     ],
 )
 def test_bad_files_give_one_line(
-    files: tuple[Path, Path], capsys: pytest.CaptureFixture[str], stroke_text: str,
+    files: tuple[Path, Path],
+    capsys: pytest.CaptureFixture[str],
+    stroke_text: str,
     message: str,
 ) -> None:
     stroke, curves = files

@@ -45,10 +45,26 @@ def test_pruning_never_changes_the_result(seed: int, preset: str) -> None:
     curves, closed, stroke, _ = random_scene(seed, 16)
     weights = MatchWeights.preset(preset)  # type: ignore[arg-type]
     for top_k, max_energy in ((1, None), (3, None), (None, None), (2, math.inf)):
-        pruned = _match_curves(stroke, curves, closed=closed, weights=weights, eye=None,
-                               top_k=top_k, max_energy=max_energy, prune=True)
-        brute = _match_curves(stroke, curves, closed=closed, weights=weights, eye=None,
-                              top_k=top_k, max_energy=max_energy, prune=False)
+        pruned = _match_curves(
+            stroke,
+            curves,
+            closed=closed,
+            weights=weights,
+            eye=None,
+            top_k=top_k,
+            max_energy=max_energy,
+            prune=True,
+        )
+        brute = _match_curves(
+            stroke,
+            curves,
+            closed=closed,
+            weights=weights,
+            eye=None,
+            top_k=top_k,
+            max_energy=max_energy,
+            prune=False,
+        )
         assert [m.index for m in pruned] == [m.index for m in brute]
         assert [m.energy for m in pruned] == [m.energy for m in brute]
 
@@ -56,10 +72,26 @@ def test_pruning_never_changes_the_result(seed: int, preset: str) -> None:
 def test_pruning_keeps_clicks_exact() -> None:
     curves, closed, stroke, _ = random_scene(3, 16)
     click = stroke[:1]
-    pruned = _match_curves(click, curves, closed=closed, weights=MatchWeights(), eye=None,
-                           top_k=None, max_energy=None, prune=True)
-    brute = _match_curves(click, curves, closed=closed, weights=MatchWeights(), eye=None,
-                          top_k=None, max_energy=None, prune=False)
+    pruned = _match_curves(
+        click,
+        curves,
+        closed=closed,
+        weights=MatchWeights(),
+        eye=None,
+        top_k=None,
+        max_energy=None,
+        prune=True,
+    )
+    brute = _match_curves(
+        click,
+        curves,
+        closed=closed,
+        weights=MatchWeights(),
+        eye=None,
+        top_k=None,
+        max_energy=None,
+        prune=False,
+    )
     assert [(m.index, m.energy) for m in pruned] == [(m.index, m.energy) for m in brute]
 
 
@@ -88,8 +120,11 @@ def test_invariant_to_a_rigid_motion_of_everything(
     good = 0.5 * MatchWeights.preset("one_stroke").max_energy
     before = match_curves(stroke, curves, closed=closed, eye=eye, max_energy=good)
     after = match_curves(
-        apply(transform, stroke), [apply(transform, c) for c in curves], closed=closed,
-        eye=None if eye is None else apply(transform, eye[None])[0], max_energy=good,
+        apply(transform, stroke),
+        [apply(transform, c) for c in curves],
+        closed=closed,
+        eye=None if eye is None else apply(transform, eye[None])[0],
+        max_energy=good,
     )
     assert before, "the stroke should select its curve"
     assert [m.index for m in before] == [m.index for m in after]

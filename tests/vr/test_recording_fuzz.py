@@ -213,7 +213,9 @@ def test_any_cut_of_a_valid_file_reads_to_its_last_complete_line(events: list, c
     time=st.floats(allow_nan=True) | st.integers(-(10**30), 10**30),
 )
 def test_timestamps_changed_at_random(events: list, which: int, time: Any) -> None:
-    lines = _file_bytes(events).decode().splitlines()
+    lines = (
+        _file_bytes(events).decode().split("\n")[:-1]
+    )  # not splitlines: U+2028 may sit in a string
     i = 1 + which % len(events)
     obj = json.loads(lines[i])
     obj["t"] = time
@@ -227,7 +229,9 @@ def test_timestamps_changed_at_random(events: list, which: int, time: Any) -> No
 @FUZZ
 @given(events=event_sequences(max_size=10).filter(lambda e: len(e) >= 2), swap=st.integers(0, 100))
 def test_swapped_lines(events: list, swap: int) -> None:
-    lines = _file_bytes(events).decode().splitlines()
+    lines = (
+        _file_bytes(events).decode().split("\n")[:-1]
+    )  # not splitlines: U+2028 may sit in a string
     i = 1 + swap % (len(lines) - 2)
     lines[i], lines[i + 1] = lines[i + 1], lines[i]
     assert_handled(("\n".join(lines) + "\n").encode())
