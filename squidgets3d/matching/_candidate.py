@@ -101,8 +101,18 @@ def match_curve(
     candidates: list[tuple[CurveView, np.ndarray]] = []
     for u in tries:
         scored, dp_candidates = _score_arc_map(
-            stroke, curve, u, sample_s, spacing, views, weights, metric, m, margin,
-            shape, residual,
+            stroke,
+            curve,
+            u,
+            sample_s,
+            spacing,
+            views,
+            weights,
+            metric,
+            m,
+            margin,
+            shape,
+            residual,
         )
         if best is None or scored.energy < best.energy:
             best, candidates = scored, dp_candidates
@@ -192,8 +202,14 @@ def _score_arc_map(
     anchors = _anchors_from_map(arc, length_p, length_q)
     ds, du = np.diff(anchors, axis=0)[0]
     scored = score_correspondence(
-        stroke, view, curve, anchors, metric,
-        translation=weights.translation, rotation=weights.rotation, residual=residual,
+        stroke,
+        view,
+        curve,
+        anchors,
+        metric,
+        translation=weights.translation,
+        rotation=weights.rotation,
+        residual=residual,
         corner_energy=weights.corner
         * (m + _corners_inside(b, anchors[0, 1], anchors[1, 1], margin)),
         shape_energy=shape * (abs(ds - du) + (length_p - ds)),

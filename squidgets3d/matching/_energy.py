@@ -20,7 +20,6 @@ from squidgets3d.matching._prepare import CurveView, PreparedStroke
 from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
 from squidgets3d.polyline import closest_points_on_polyline, points_at_arc_length
 
-
 # Pull of the segments' rigid fits towards no rotation (share of the covariance): rotation the
 # segment's shape does not determine (a straight segment spinning about itself) costs nothing.
 _ROTATION_PRIOR = 0.05

@@ -64,7 +64,16 @@ class _Polyline(NamedTuple):
 def _polyline(vertices: np.ndarray, params: np.ndarray) -> _Polyline:
     steps = np.diff(vertices, axis=0)
     step2 = np.einsum("ij,ij->i", steps, steps)
-    units = steps / np.sqrt(np.maximum(step2, 1e-300))[:, None]
+    # Tangents at the vertices (central differences), blended along each segment: a tangent
+    # field without jumps at the vertices keeps ICP a continuous function of its input.
+    ends = np.concatenate(
+        [
+            vertices[1:2] - vertices[:1],
+            vertices[2:] - vertices[:-2],
+            vertices[-1:] - vertices[-2:-1],
+        ]
+    )
+    units = ends / np.sqrt(np.maximum(np.einsum("ij,ij->i", ends, ends), 1e-300))[:, None]
     return _Polyline(
         vertices,
         np.einsum("ij,ij->i", vertices, vertices),
@@ -79,7 +88,7 @@ def _polyline(vertices: np.ndarray, params: np.ndarray) -> _Polyline:
 
 def _project(points: np.ndarray, line: _Polyline) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Closest points on the two segments at each point's nearest vertex: ``(q, u, tangent)``
-    with ``u`` the polyline parameters and ``tangent`` the segments' unit directions."""
+    with ``u`` the polyline parameters and ``tangent`` the (blended) unit tangent there."""
     nearest = np.argmin(line.squared[None, :] - 2.0 * points @ line.vertices.T, axis=1)
     last = line.starts.shape[0] - 1
     lo = np.stack([np.maximum(nearest - 1, 0), np.minimum(nearest, last)])  # (2, n)
@@ -94,7 +103,9 @@ def _project(points: np.ndarray, line: _Polyline) -> tuple[np.ndarray, np.ndarra
     seg = lo[pick, cols]
     tp = t[pick, cols]
     closest = line.starts[seg] + tp[:, None] * line.steps[seg]
-    return closest, line.params[seg] + tp * line.dparams[seg], line.units[seg]
+    tangent = (1.0 - tp)[:, None] * line.units[seg] + tp[:, None] * line.units[seg + 1]
+    tangent /= np.sqrt(np.maximum(np.einsum("ij,ij->i", tangent, tangent), 1e-300))[:, None]
+    return closest, line.params[seg] + tp * line.dparams[seg], tangent
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -106,13 +117,13 @@ _ZXY = np.array([2, 0, 1])
 
 
 def _point_to_line_step(
-    moved: np.ndarray, closest: np.ndarray, tangent: np.ndarray
+    moved: np.ndarray, closest: np.ndarray, tangent: np.ndarray, weights: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """One damped Gauss-Newton step of point-to-line ICP: ``(R, t)`` reducing the distances of
     the points to the tangent lines at their closest points (sliding along them is free).
 
     Each point gives two rows, along two unit normals of its tangent (the first towards the
-    point); the rotation is about the points' centroid.
+    point), scaled by the square root of its weight; the rotation is about the centroid.
     """
     centre = moved.mean(axis=0)
     x = moved - centre
@@ -129,8 +140,10 @@ def _point_to_line_step(
     first /= np.sqrt(np.einsum("ij,ij->i", first, first))[:, None]
     second = _cross(tangent, first)
     normals = np.concatenate([first, second])
+    root = np.sqrt(np.concatenate([weights, weights]))
     jac = np.concatenate([_cross(np.concatenate([x, x]), normals), normals], axis=1)
-    residual = np.einsum("ij,ij->i", np.concatenate([offset, offset]), normals)
+    jac *= root[:, None]
+    residual = np.einsum("ij,ij->i", np.concatenate([offset, offset]), normals) * root
     hessian = jac.T @ jac
     hessian[_DIAGONAL] += _DAMPING * (np.trace(hessian) / 6.0 + 1e-300)
     step = -np.linalg.solve(hessian, jac.T @ residual) * _OVER_RELAXATION
@@ -147,6 +160,13 @@ def _point_to_line_step(
 _DIAGONAL = np.diag_indices(6)
 
 
+def _end_weights(u: np.ndarray, length: float, spacing: float) -> np.ndarray:
+    """Pair weights fading to 0 over ``spacing`` at the ends of an open target (all 1 when
+    fewer than three pairs would be left)."""
+    weights = np.clip(u / spacing, 0.0, 1.0) * np.clip((length - u) / spacing, 0.0, 1.0)
+    return weights if weights.sum() >= 3.0 else np.ones_like(u)
+
+
 def icp(
     source: np.ndarray,
     target: np.ndarray,
@@ -160,8 +180,9 @@ def icp(
 
     ICP against the closest points on the (densely sampled) polyline (point-to-point, then
     point-to-line), started at the identity (strokes are drawn near what they mean). With
-    ``open_ends``, pairs landing on an end of the target are left out (the stroke may run
-    past the curve's end) unless fewer than three pairs would remain. Deterministic.
+    ``open_ends``, pairs landing on an end of the target fade out over one sample spacing
+    (the stroke may run past the curve's end; fading keeps the result continuous).
+    Deterministic.
 
     Returns the closest-point parameters ``(n,)`` [m] of the samples where they are and after
     alignment, the RMS distances [m] to the polyline before and after, and the angle [rad] of
@@ -173,18 +194,15 @@ def icp(
     u = u_start
     rms_start = float(np.sqrt(np.mean(np.sum((source - closest) ** 2, axis=1))))
     moved = source
+    ones = np.ones(source.shape[0])
     for iteration in range(iterations):
         if iteration:
             closest, u, tangent = _project(moved, line)
-        keep = slice(None)
-        if open_ends:
-            inner = (u > 1e-9 * length) & (u < length * (1.0 - 1e-9))
-            if np.count_nonzero(inner) >= 3:
-                keep = inner
+        weights = _end_weights(u, length, spacing) if open_ends else ones
         if iteration < _POINT_TO_POINT:
-            step_r, step_t = kabsch(moved[keep], closest[keep])
+            step_r, step_t = kabsch(moved, closest, weights)
         else:
-            step_r, step_t = _point_to_line_step(moved[keep], closest[keep], tangent[keep])
+            step_r, step_t = _point_to_line_step(moved, closest, tangent, weights)
         moved = moved @ step_r.T + step_t
     if iterations == 0:
         return IcpResult(u_start, u_start, rms_start, rms_start, 0.0)
@@ -201,7 +219,7 @@ def fit_arc_map(
 
     Robust to closest points that jump (between the turns of a helix, across a bend): each
     direction and a few slopes get the median offset, the one with the least median absolute
-    residual wins (slopes far from 1 pay a little), then the slope is refitted on its inliers.
+    residual wins (slopes far from 1 pay a little), then the map is refitted on its inliers.
 
     Returns ``(direction, map)``: direction ``+1`` when the stroke runs along the view,
     ``-1`` against it (then the map is for the reversed view, ``u' = length - u``).
@@ -223,14 +241,17 @@ def fit_arc_map(
         uv = length - uv
     slope = float(abs(signed[pick]))
     offset = float(length - offsets[pick]) if direction < 0 else float(offsets[pick])
-    inliers = np.abs(uv - (slope * sv + offset)) <= 3.0 * spread[pick] + spacing
-    if np.count_nonzero(inliers) >= 3:
-        si, ui = sv[inliers], uv[inliers]
-        ds = si - si.mean()
-        var = float(ds @ ds)
-        if var > 0:
-            slope = float(np.clip(ds @ (ui - ui.mean()) / var, *SLOPE_RANGE))
-            offset = float(np.median(ui - slope * si))
+    # Refit on the inliers, softly (weights fall off smoothly, so the fit stays continuous).
+    scale = 2.0 * spread[pick] + spacing
+    weight = 1.0 / (1.0 + ((uv - (slope * sv + offset)) / scale) ** 4)
+    total = float(weight.sum())
+    mean_s = float(weight @ sv) / total
+    mean_u = float(weight @ uv) / total
+    ds = sv - mean_s
+    var = float(weight @ (ds * ds))
+    if var > 0:
+        slope = float(np.clip(weight @ (ds * (uv - mean_u)) / var, *SLOPE_RANGE))
+        offset = mean_u - slope * mean_s
     return direction, ArcMap(slope, offset)
 
 

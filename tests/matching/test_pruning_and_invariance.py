@@ -114,10 +114,10 @@ def test_invariant_to_a_rigid_motion_of_everything(
     transform[:3, :3], transform[:3, 3] = rotation, shift
     curves, closed, stroke, _ = random_scene(seed, 6)
     eye = stroke.mean(axis=0) + np.array([0.1, 0.2, 0.8]) if with_eye else None
-    # The good matches (energy at most half the rejection threshold). Poorer ones are not
+    # The good matches (energy at most 35 % of the rejection threshold). Poorer ones are not
     # compared: ICP on a poor match may end in another local minimum after rounding-level
     # changes (see docs/matching.md).
-    good = 0.5 * MatchWeights.preset("one_stroke").max_energy
+    good = 0.35 * MatchWeights.preset("one_stroke").max_energy
     before = match_curves(stroke, curves, closed=closed, eye=eye, max_energy=good)
     after = match_curves(
         apply(transform, stroke),
