@@ -23,7 +23,7 @@ pytestmark = pytest.mark.live
 
 STAGE = "0.5,-1.0,0.0,30"  # the user's stage in the scene: moved and turned 30 degrees
 PLACEMENT = StagePlacement.parse(STAGE)
-HOLD = 0.03  # [s] each scripted pose is held this long (the client polls at 250 Hz)
+HOLD = 0.06  # [s] per point: long enough that a loaded machine reads every one
 TOLERANCE = 1e-3  # [m]
 
 
