@@ -1,5 +1,8 @@
 """Matching one stroke against one curve: ICP and corner-DP correspondences, best kept.
 
+``setup_curve`` resamples a curve into its view(s); ICP runs for several curves at once
+(``_icp.icp_many``); ``match_curve`` then scores the correspondences of one curve.
+
 Open curves are matched in both directions. Closed curves are first roughly aligned by ICP;
 the curve is then unrolled into an open view whose cut lies opposite the stroke's middle, so
 the curve's start point (its seam) plays no part: a stroke across it matches like anywhere.
@@ -7,12 +10,15 @@ the curve's start point (its seam) plays no part: a stroke across it matches lik
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
+from squidgets3d.matching._arcmap import ArcMap, fit_arc_map, unwrap_closed
 from squidgets3d.matching._corners import Corners, detect_corners
 from squidgets3d.matching._correspondence import corner_costs, match_corners
 from squidgets3d.matching._energy import CurveGeometry, Scored, score_correspondence
-from squidgets3d.matching._icp import ArcMap, fit_arc_map, icp, unwrap_closed
+from squidgets3d.matching._icp import IcpResult
 from squidgets3d.matching._prepare import (
     CurveView,
     PreparedStroke,
@@ -59,23 +65,19 @@ def _corner_margin(length: float, spacing: float) -> float:
     return max(4 * spacing, 0.06 * length)
 
 
-def match_curve(
-    stroke: PreparedStroke,
-    stroke_corners: Corners,
-    curve: CurveGeometry,
-    metric: np.ndarray,
-    weights: MatchWeights,
-) -> Scored:
-    """The best-scoring correspondence of ``stroke`` with one curve."""
+class CurveSetup(NamedTuple):
+    """A curve resampled for matching: sample ``spacing`` [m], the ``base`` view ICP aligns
+    to, and for open curves the forward and reversed views with their corners."""
+
+    spacing: float
+    base: CurveView
+    views: dict[float, tuple[CurveView, np.ndarray]]
+
+
+def setup_curve(stroke: PreparedStroke, curve: CurveGeometry, weights: MatchWeights) -> CurveSetup:
+    """Resample ``curve`` at about the stroke's spacing (see ``curve_spacing``)."""
     length_q = float(curve.params[-1])
     spacing = curve_spacing(length_q, stroke.spacing)
-    length_p = float(stroke.params[-1])
-    # Shape is relative to the stroke's length; the residual to a tolerance growing with it.
-    shape = weights.shape / length_p
-    tolerance = weights.residual_floor + weights.residual_share * length_p
-    residual = weights.residual / tolerance**2
-    samples = stroke.points[::_ICP_STRIDE]
-    sample_s = stroke.params[::_ICP_STRIDE]
     views: dict[float, tuple[CurveView, np.ndarray]] = {}
     if curve.closed:
         base = closed_view(curve.polyline, curve.params, spacing, 0.0, 1.0)
@@ -84,13 +86,38 @@ def match_curve(
         corners_f = _view_corners(base, spacing, weights).params
         views[1.0] = (base, corners_f)
         views[-1.0] = (reversed_view(base), length_q - corners_f[::-1])
+    return CurveSetup(spacing, base, views)
+
+
+def icp_samples(stroke: PreparedStroke) -> tuple[np.ndarray, np.ndarray]:
+    """The stroke samples ICP aligns ``(k, 3)`` and their arc length ``(k,)``."""
+    return stroke.points[::_ICP_STRIDE], stroke.params[::_ICP_STRIDE]
+
+
+def match_curve(
+    stroke: PreparedStroke,
+    stroke_corners: Corners,
+    curve: CurveGeometry,
+    metric: np.ndarray,
+    weights: MatchWeights,
+    setup: CurveSetup,
+    fit: IcpResult,
+) -> Scored:
+    """The best-scoring correspondence of ``stroke`` with one curve, given ICP's ``fit``."""
+    spacing, views = setup.spacing, setup.views
+    length_p = float(stroke.params[-1])
+    length_q = float(curve.params[-1])
+    # Shape is relative to the stroke's length; the residual to a tolerance growing with it.
+    shape = weights.shape / length_p
+    tolerance = weights.residual_floor + weights.residual_share * length_p
+    residual = weights.residual / tolerance**2
+    _, sample_s = icp_samples(stroke)
     m = stroke_corners.params.shape[0]
     margin = _corner_margin(length_p, stroke.spacing)
     # ICP, unless it hardly explains the stroke better than where it was drawn: then the
     # stroke lies on the curve as drawn, and moving it would only slide it along a symmetric
     # shape (arcs, circles, helices), making rotation that is not there. When ICP turns the
     # stroke a lot (a far local minimum), the correspondence where it was drawn competes.
-    fit = icp(samples, base.points, base.params, open_ends=not curve.closed, spacing=spacing)
     if fit.rms > _ICP_GAIN * fit.rms_start:
         tries = [fit.u_start]
     elif fit.angle > _ICP_TURN:

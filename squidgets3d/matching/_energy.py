@@ -111,9 +111,10 @@ def score_correspondence(
     inside = (s_k >= s_lo - tol) & (s_k <= s_hi + tol)
     dist = np.empty(s_k.shape[0])
     if np.any(inside):
-        u_k = np.interp(s_k[inside], anchors[:, 0], anchors[:, 1])
-        c_k = points_at_arc_length(curve.polyline, view.to_input(u_k), params=curve.params)
-        dist[inside] = np.linalg.norm((stroke.spatial[inside] - c_k) @ metric.T, axis=1)
+        # Matched samples: distance to the matched part of the curve (spatial proximity, the
+        # paper's most reliable cue in busy scenes), measured on the input polyline.
+        part = _matched_part(curve, view, float(anchors[0, 1]), float(anchors[-1, 1]))
+        _, _, dist[inside] = closest_points_on_polyline(part, stroke.spatial[inside] @ metric.T)
     if not np.all(inside):
         _, _, d_out = closest_points_on_polyline(
             curve.metric_polyline, stroke.spatial[~inside] @ metric.T
@@ -128,3 +129,26 @@ def score_correspondence(
     }
     coverage = float(np.clip(abs(anchors[-1, 1] - anchors[0, 1]) / view.length, 0.0, 1.0))
     return Scored(float(sum(terms.values())), terms, view, anchors, coverage)
+
+
+def _matched_part(curve: CurveGeometry, view: CurveView, u_lo: float, u_hi: float) -> np.ndarray:
+    """The input curve (mapped by the depth metric) between view parameters ``u_lo`` and
+    ``u_hi`` [m]: ``(p, 3)``, its own vertices inside plus the two end points."""
+    params, points = curve.params, curve.metric_polyline
+    if curve.closed and u_hi - u_lo >= params[-1] * (1.0 - 1e-9):
+        return points  # the whole loop
+    a, b = view.to_input(np.array([u_lo, u_hi]))
+    if view.sign < 0:
+        a, b = b, a
+    if not curve.closed or a <= b:
+        return _piece(points, params, float(a), float(b))
+    # A closed curve's part across its start point: two pieces.
+    return np.concatenate(
+        [_piece(points, params, float(a), float(params[-1])), _piece(points, params, 0.0, float(b))]
+    )
+
+
+def _piece(points: np.ndarray, params: np.ndarray, a: float, b: float) -> np.ndarray:
+    inner = (params > a) & (params < b)
+    ends = points_at_arc_length(points, np.array([a, b]), params=params)
+    return np.concatenate([ends[:1], points[inner], ends[1:]])

@@ -9,10 +9,11 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
-from squidgets3d.matching._candidate import match_curve
+from squidgets3d.matching._candidate import icp_samples, match_curve, setup_curve
 from squidgets3d.matching._click import match_click
 from squidgets3d.matching._corners import detect_corners
 from squidgets3d.matching._energy import CurveGeometry, Scored, sample_segments
+from squidgets3d.matching._icp import icp_many
 from squidgets3d.matching._prepare import PreparedStroke, depth_metric, prepare_stroke
 from squidgets3d.matching._prune import energy_lower_bounds
 from squidgets3d.matching._result import CurveMatch, EnergyTerms
@@ -29,6 +30,8 @@ from squidgets3d.polyline import (
 _log = logging.getLogger(__name__)
 
 _DEFAULT_WEIGHTS = MatchWeights.preset("one_stroke")
+# Candidates aligned by one batched ICP.
+_BATCH = 6
 
 
 def match_curves(
@@ -124,8 +127,8 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
                 click[None, :],
                 checked.stacked,
                 checked.starts,
-                checked.closed,
-                metric,
+                checked.longest,
+                _metric_or_none(metric),
                 weights.translation,
             )
             if prune
@@ -161,8 +164,8 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
             prepared.spatial,
             checked.stacked,
             checked.starts,
-            checked.closed,
-            metric,
+            checked.longest,
+            _metric_or_none(metric),
             weights.translation,
         )
     else:
@@ -171,19 +174,32 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
     scored: list[tuple[float, int, Scored, CurveGeometry]] = []
     limit = checked.max_energy
     examined = 0
-    for index in order:
-        if bounds[index] > limit:
-            break
-        examined += 1
-        geometry = _geometry(checked.curves[index], bool(checked.closed[index]), metric)
-        result = match_curve(prepared, corners, geometry, metric, weights)
-        if result.energy > checked.max_energy:
-            continue
-        scored.append((result.energy, int(index), result, geometry))
-        if checked.top_k is not None and len(scored) >= checked.top_k:
-            scored.sort(key=lambda item: (item[0], item[1]))
-            del scored[checked.top_k :]
-            limit = min(checked.max_energy, scored[-1][0])
+    samples, _ = icp_samples(prepared)
+    position = 0
+    while position < count and bounds[order[position]] <= limit:
+        # ICP for a batch of the next candidates at once (numpy overhead is paid once).
+        batch = [int(i) for i in order[position : position + _BATCH] if bounds[i] <= limit]
+        position += len(batch)
+        geometries = [_geometry(checked.curves[i], bool(checked.closed[i]), metric) for i in batch]
+        setups = [setup_curve(prepared, g, weights) for g in geometries]
+        fits = icp_many(
+            samples,
+            [(s.base.points, s.base.params) for s in setups],
+            [not g.closed for g in geometries],
+            [s.spacing for s in setups],
+        )
+        for index, geometry, setup, fit in zip(batch, geometries, setups, fits, strict=True):
+            if bounds[index] > limit:
+                break
+            examined += 1
+            result = match_curve(prepared, corners, geometry, metric, weights, setup, fit)
+            if result.energy > checked.max_energy:
+                continue
+            scored.append((result.energy, index, result, geometry))
+            if checked.top_k is not None and len(scored) >= checked.top_k:
+                scored.sort(key=lambda item: (item[0], item[1]))
+                del scored[checked.top_k :]
+                limit = min(checked.max_energy, scored[-1][0])
     _log.debug("matched %d of %d curves fully", examined, count)
     scored.sort(key=lambda item: (item[0], item[1]))
     if checked.top_k is not None:
@@ -192,6 +208,10 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
         _to_match(index, result, geometry, prepared, points, input_params)
         for _, index, result, geometry in scored
     ]
+
+
+def _metric_or_none(metric: np.ndarray) -> np.ndarray | None:
+    return None if np.array_equal(metric, np.eye(3)) else metric
 
 
 def _geometry(curve: np.ndarray, closed: bool, metric: np.ndarray) -> CurveGeometry:

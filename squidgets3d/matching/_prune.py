@@ -21,8 +21,8 @@ def energy_lower_bounds(
     samples: np.ndarray,
     stacked: np.ndarray,
     starts: np.ndarray,
-    closed: np.ndarray,
-    metric: np.ndarray,
+    longest: np.ndarray,
+    metric: np.ndarray | None,
     translation: float,
 ) -> np.ndarray:
     """Lower bounds ``(C,)`` of the energies of the ``C`` curves.
@@ -31,24 +31,20 @@ def energy_lower_bounds(
         samples: ``(k, 3)`` [m] the stroke samples of the spatial energy.
         stacked: ``(N, 3)`` [m] every curve's vertices, curve after curve.
         starts: ``(C,)`` index of each curve's first vertex in ``stacked``.
-        closed: ``(C,)`` whether each curve is closed.
-        metric: ``(3, 3)`` depth metric.
+        longest: ``(C,)`` [m] each curve's longest segment (the closing one included). The
+            depth metric only shortens segments, so this bounds their mapped length too.
+        metric: ``(3, 3)`` depth metric, or None for the identity.
         translation: the translation weight [1/m].
     """
-    vertices = stacked @ metric.T
-    probes = samples @ metric.T
-    d2 = (
-        np.einsum("ij,ij->i", probes, probes)[:, None]
-        - 2.0 * probes @ vertices.T
-        + np.einsum("ij,ij->i", vertices, vertices)[None, :]
-    )
-    nearest = np.sqrt(np.maximum(np.minimum.reduceat(d2, starts, axis=1), 0.0))
-    steps = np.linalg.norm(np.diff(vertices, axis=0), axis=1)
-    ends = np.append(starts[1:], vertices.shape[0]) - 1
-    steps[ends[:-1]] = 0.0  # the step from one curve to the next is no segment
-    longest = np.maximum.reduceat(np.append(steps, 0.0), starts)
-    closing = np.linalg.norm(vertices[ends] - vertices[starts], axis=1)
-    longest = np.where(closed, np.maximum(longest, closing), longest)
-    slack = nearest - 0.5 * longest[None, :]
+    vertices = stacked if metric is None else stacked @ metric.T
+    probes = samples if metric is None else samples @ metric.T
+    # min_v |p - v|^2 = |p|^2 + min_v (|v|^2 - 2 p.v): the row constant is added after the
+    # minimum, the rest is built in place (one (k, N) array).
+    d2 = probes @ vertices.T
+    d2 *= -2.0
+    d2 += np.einsum("ij,ij->i", vertices, vertices)[None, :]
+    nearest = np.minimum.reduceat(d2, starts, axis=1)
+    nearest += np.einsum("ij,ij->i", probes, probes)[:, None]
+    slack = np.sqrt(np.maximum(nearest, 0.0)) - 0.5 * longest[None, :]
     # A little below the exact bound, for floating-point rounding of the energies.
     return translation * np.maximum(slack, 0.0).mean(axis=0) * (1.0 - 1e-9) - 1e-12

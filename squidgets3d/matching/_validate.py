@@ -15,7 +15,8 @@ from squidgets3d.matching._weights import MatchWeights
 
 class CheckedInput(NamedTuple):
     """Validated input: ``stroke (n, 3)``, ``curves`` list of ``(m_i, 3)``, their vertices
-    ``stacked (N, 3)`` with ``starts (C,)``, ``closed (C,)`` bools, ``eye (3,)`` or None,
+    ``stacked (N, 3)`` with ``starts (C,)``, ``closed (C,)`` bools, the ``longest (C,)``
+    segment of each curve [m] (closing segment included), ``eye (3,)`` or None,
     ``top_k``, ``max_energy``."""
 
     stroke: np.ndarray
@@ -23,6 +24,7 @@ class CheckedInput(NamedTuple):
     stacked: np.ndarray
     starts: np.ndarray
     closed: np.ndarray
+    longest: np.ndarray
     eye: np.ndarray | None
     top_k: int | None
     max_energy: float
@@ -109,12 +111,17 @@ def check_inputs(
     limit = weights.max_energy if max_energy is None else max_energy
     if not isinstance(limit, int | float | np.floating) or math.isnan(limit):
         raise MatchInputError(f"max_energy: expected None or a number, got {max_energy!r}")
+    ends = np.append(starts[1:], stacked.shape[0]) - 1
+    longest = np.maximum.reduceat(np.append(steps, 0.0), starts)
+    closing = np.linalg.norm(stacked[ends] - stacked[starts], axis=1)
+    longest = np.where(flags, np.maximum(longest, closing), longest)
     return CheckedInput(
         points,
         arrays,
         stacked,
         starts,
         flags,
+        longest,
         eye_array,
         None if top_k is None else int(top_k),
         float(limit),

@@ -53,15 +53,15 @@ class MatchWeights:
     """
 
     corner: float = 1.0
-    translation: float = 10.0
+    translation: float = 30.0
     rotation: float = 1.3
-    shape: float = 8.0
-    residual: float = 1.0
+    shape: float = 3.0
+    residual: float = 0.5
     residual_floor: float = 0.0025
     residual_share: float = 0.025
-    max_energy: float = 12.0
+    max_energy: float = 20.0
     click_radius: float = 0.02
-    depth: float = 0.4
+    depth: float = 0.7
     corner_angle: float = math.radians(55.0)
     corner_scale: float = 0.015
     smoothing: float = 0.003
@@ -120,30 +120,33 @@ class MatchWeights:
 # about one unit.
 _PRESETS: dict[str, MatchWeights] = {
     # One stroke selects and edits: it is drawn where the curve should go, so it may sit a few
-    # centimetres away and turned; shape and corners decide more, space less (1 unit / 10 cm).
+    # centimetres away and turned. Still, in scenes with many curves spatial proximity is what
+    # disambiguates most reliably (the paper's finding): 1 unit per 3.3 cm of mean offset.
+    # Shape is lenient (3 per share of length: sizes are misjudged by ~16 %), residual 0.5
+    # per squared tolerance (mid-air shapes wobble by ~3 % of their length).
     "one_stroke": MatchWeights(
-        corner=1.0, translation=10.0, rotation=1.3, shape=6.0, residual=1.0, max_energy=12.0
+        corner=1.0, translation=30.0, rotation=1.3, shape=3.0, residual=0.5, max_energy=20.0
     ),
     # A dedicated selection stroke traces over the curve (the paper weights space heavily
-    # for it): 1 unit per 2 cm of offset or 20 degrees of turn; strict rejection.
+    # for it): 1 unit per 1.7 cm of offset or 30 degrees of turn.
     "select": MatchWeights(
-        corner=1.0, translation=50.0, rotation=2.9, shape=6.0, residual=1.0, max_energy=10.0
+        corner=1.0, translation=60.0, rotation=2.0, shape=3.0, residual=0.5, max_energy=25.0
     ),
     # After selection the curve is known: the manipulation stroke may be far away and turned;
-    # only the correspondence matters, so space is nearly free (1 unit per 50 cm).
-    # Rejection only for strokes metres away (VR edits can move a curve far).
+    # only the correspondence matters, so space is nearly free (1 unit per 50 cm) and shape
+    # and corners decide. Rejection only for strokes metres away (VR edits move curves far).
     "manipulate": MatchWeights(
-        corner=2.0, translation=2.0, rotation=0.3, shape=12.0, residual=1.5, max_energy=10.0
+        corner=2.0, translation=2.0, rotation=0.3, shape=6.0, residual=1.0, max_energy=10.0
     ),
     # Select-then-drag: a quick, coarse selection stroke close to the curve; its shape is
-    # sloppy (fast strokes), so residual and corners count less and space a lot.
+    # sloppy (fast strokes), so residual, shape and corners count less and space a lot.
     "drag": MatchWeights(
         corner=0.5,
-        translation=40.0,
+        translation=50.0,
         rotation=1.5,
-        shape=5.0,
-        residual=0.5,
-        max_energy=10.0,
+        shape=2.0,
+        residual=0.3,
+        max_energy=25.0,
         click_radius=0.03,
     ),
 }
@@ -154,13 +157,13 @@ _DEVICE_ADJUSTMENTS: dict[str, dict[str, float]] = {
     "controller": {},
     # Pen on a surface: corners and shape are reliable (corner x1.5, residual x4 for ~2.5x
     # smaller noise), finer corners (scale x0.7), smaller clicks, depth nearly as good as
-    # lateral (depth weight x2, i.e. 0.8).
+    # lateral (depth weight x1.4, i.e. 0.98).
     "pen": {
         "corner": 1.5,
         "residual": 4.0,
         "corner_scale": 0.7,
         "click_radius": 0.5,
-        "depth": 2.0,
+        "depth": 1.4,
     },
     # Mouse or trackpad: jittery, imprecise shapes (corner x0.5, residual x0.5), corners only
     # at coarser scale (x1.5), more smoothing (x1.5).

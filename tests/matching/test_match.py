@@ -143,7 +143,7 @@ def test_eye_weighs_depth_error_less() -> None:
     base = part(CURVES[0], False, 0.2, 0.8, 100)
     eye = base.mean(axis=0) + np.array([0.0, 0.0, 1.0])  # looking down -z
     deep = base + np.array([0.0, 0.0, 0.03])
-    wide = base + np.array([0.03, 0.0, 0.0])
+    wide = base + np.array([0.0, 0.03, 0.0])  # across the curve, which runs along x
     e_deep = match_curves(deep, [CURVES[0]], eye=eye)[0].energy
     e_wide = match_curves(wide, [CURVES[0]], eye=eye)[0].energy
     assert e_deep < e_wide

@@ -1,7 +1,12 @@
-"""Real mid-air strokes (CHI 2017) select the right shape among same-size distractors."""
+"""Real mid-air strokes (CHI 2017) select the right shape among same-size distractors.
+
+The target is placed where the stroke was drawn (its centre and plane), so these tests rank
+shapes; rejection is not tested here (``max_energy=inf``).
+"""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +54,9 @@ def test_a_real_circle_picks_the_circle_over_lines_of_its_size(
             _circle(centre, axes, stroke.size_m / 2),
             *_lines_around(centre, axes, stroke.size_m),
         ]
-        best = match_curves(stroke.points, curves, closed=[True] + [False] * 4, top_k=1)
+        best = match_curves(
+            stroke.points, curves, closed=[True] + [False] * 4, top_k=1, max_energy=math.inf
+        )
         if not best or best[0].index != 0:
             wrong.append(stroke.path.name)
     assert len(circles) == 162
@@ -70,7 +77,11 @@ def test_a_real_line_picks_the_line_over_circles_and_turned_lines(
             *turned,
         ]
         best = match_curves(
-            stroke.points, curves, closed=[False, True, False, False, False], top_k=1
+            stroke.points,
+            curves,
+            closed=[False, True, False, False, False],
+            top_k=1,
+            max_energy=math.inf,
         )
         if not best or best[0].index != 0:
             wrong.append(stroke.path.name)
