@@ -66,27 +66,30 @@ def _corner_margin(length: float, spacing: float) -> float:
 
 
 class CurveSetup(NamedTuple):
-    """A curve resampled for matching: sample ``spacing`` [m], the ``base`` view ICP aligns
-    to, and for open curves the forward and reversed views with their corners."""
+    """A curve resampled for matching: sample ``spacing`` [m] and the ``base`` view ICP
+    aligns to (forward; for closed curves cut at the start point)."""
 
     spacing: float
     base: CurveView
-    views: dict[float, tuple[CurveView, np.ndarray]]
 
 
-def setup_curve(stroke: PreparedStroke, curve: CurveGeometry, weights: MatchWeights) -> CurveSetup:
+def setup_curve(stroke: PreparedStroke, curve: CurveGeometry) -> CurveSetup:
     """Resample ``curve`` at about the stroke's spacing (see ``curve_spacing``)."""
-    length_q = float(curve.params[-1])
-    spacing = curve_spacing(length_q, stroke.spacing)
-    views: dict[float, tuple[CurveView, np.ndarray]] = {}
+    spacing = curve_spacing(float(curve.params[-1]), stroke.spacing)
     if curve.closed:
-        base = closed_view(curve.polyline, curve.params, spacing, 0.0, 1.0)
-    else:
-        base = open_view(curve.polyline, curve.params, spacing)
-        corners_f = _view_corners(base, spacing, weights).params
-        views[1.0] = (base, corners_f)
-        views[-1.0] = (reversed_view(base), length_q - corners_f[::-1])
-    return CurveSetup(spacing, base, views)
+        return CurveSetup(spacing, closed_view(curve.polyline, curve.params, spacing, 0.0, 1.0))
+    return CurveSetup(spacing, open_view(curve.polyline, curve.params, spacing))
+
+
+def _open_views(
+    setup: CurveSetup, length_q: float, weights: MatchWeights
+) -> dict[float, tuple[CurveView, np.ndarray]]:
+    """Forward and reversed views of an open curve with their corners."""
+    corners_f = _view_corners(setup.base, setup.spacing, weights).params
+    return {
+        1.0: (setup.base, corners_f),
+        -1.0: (reversed_view(setup.base), length_q - corners_f[::-1]),
+    }
 
 
 def icp_samples(stroke: PreparedStroke) -> tuple[np.ndarray, np.ndarray]:
@@ -104,9 +107,10 @@ def match_curve(
     fit: IcpResult,
 ) -> Scored:
     """The best-scoring correspondence of ``stroke`` with one curve, given ICP's ``fit``."""
-    spacing, views = setup.spacing, setup.views
+    spacing = setup.spacing
     length_p = float(stroke.params[-1])
     length_q = float(curve.params[-1])
+    views = {} if curve.closed else _open_views(setup, length_q, weights)
     # Shape is relative to the stroke's length; the residual to a tolerance growing with it.
     shape = weights.shape / length_p
     tolerance = weights.residual_floor + weights.residual_share * length_p

@@ -15,7 +15,7 @@ import numpy as np
 
 from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
 
-ICP_ITERATIONS = 7
+ICP_ITERATIONS = 6
 _POINT_TO_POINT = 2
 _DAMPING = 1e-3
 # Point-to-line steps are stretched by this factor: sliding along a curve converges

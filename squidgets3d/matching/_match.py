@@ -30,8 +30,10 @@ from squidgets3d.polyline import (
 _log = logging.getLogger(__name__)
 
 _DEFAULT_WEIGHTS = MatchWeights.preset("one_stroke")
-# Candidates aligned by one batched ICP.
-_BATCH = 6
+# Candidates aligned by one batched ICP: few first (the best is usually among them and then
+# prunes the rest), more in later batches.
+_FIRST_BATCH = 2
+_BATCH = 4
 
 
 def match_curves(
@@ -178,10 +180,11 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
     position = 0
     while position < count and bounds[order[position]] <= limit:
         # ICP for a batch of the next candidates at once (numpy overhead is paid once).
-        batch = [int(i) for i in order[position : position + _BATCH] if bounds[i] <= limit]
+        size = _FIRST_BATCH if position == 0 else _BATCH
+        batch = [int(i) for i in order[position : position + size] if bounds[i] <= limit]
         position += len(batch)
         geometries = [_geometry(checked.curves[i], bool(checked.closed[i]), metric) for i in batch]
-        setups = [setup_curve(prepared, g, weights) for g in geometries]
+        setups = [setup_curve(prepared, g) for g in geometries]
         fits = icp_many(
             samples,
             [(s.base.points, s.base.params) for s in setups],
