@@ -2,11 +2,11 @@
 
 Anchors (stroke, view) arc-length pairs split stroke and curve into corresponding segments.
 Each pair is resampled to the denser of the two counts, rigidly best fit (Kabsch), and costs
-``rotation * angle + residual * mean squared residual`` (weighted by the segment's share of
-the matched stroke). The size of the transform (the paper's ``||A_l||``) is measured as the
-mean distance of stroke samples from their corresponding curve points (``translation`` per
-metre); stroke samples beyond the matched part count with their distance to the curve.
-Depth error is weighed by the depth metric when the eye is known.
+``rotation * angle + residual * mean squared residual / tolerance^2`` (weighted by the
+segment's share of the matched stroke). The spatial energy is ``translation`` times the mean
+distance of fixed stroke samples from the matched part of the curve (samples beyond the
+matched part: from the whole curve), in the depth metric when the eye is known: spatial
+proximity, the paper's most reliable cue in scenes with many curves.
 """
 
 from __future__ import annotations

@@ -28,8 +28,8 @@ class MatchWeights:
     Attributes:
         corner: energy of one corner left unmatched (on the stroke, or on the curve inside the
             matched part). High when corners are reliable (pen), low for noisy input.
-        translation: [1/m] per metre of displacement: between matched corners (DP) and the
-            mean distance of stroke samples from their corresponding curve points.
+        translation: [1/m] per metre of distance: between matched corners (DP), and the mean
+            distance of stroke samples from the matched part of the curve.
         rotation: [1/rad] per radian of rotation: between matched corner frames (DP) and of the
             best rigid fit of each matched segment.
         shape: per stroke length of arc-length disparity between corresponding segments and
