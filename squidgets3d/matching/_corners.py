@@ -15,6 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from squidgets3d.matching._rigid import cross
+
 # Scale of the turn measurement as a share of the polyline's length.
 _RELATIVE_SCALE = 0.025
 # Least share of the turn that must happen within half the scale (a sharp corner).
@@ -48,8 +50,8 @@ def _turning(points: np.ndarray, k: int) -> np.ndarray:
     back = points[k:-k] - points[: n - 2 * k]
     ahead = points[2 * k :] - points[k:-k]
     dot = np.einsum("ij,ij->i", back, ahead)
-    cross = np.linalg.norm(np.cross(back, ahead), axis=1)
-    angles[k:-k] = np.arctan2(cross, dot)
+    sine = np.linalg.norm(cross(back, ahead), axis=1)
+    angles[k:-k] = np.arctan2(sine, dot)
     return angles
 
 

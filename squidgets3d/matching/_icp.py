@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
+from squidgets3d.matching._rigid import cross, rotation_angle, rotations_from_covariances
 
 ICP_ITERATIONS = 6
 _POINT_TO_POINT = 2
@@ -146,7 +146,7 @@ def _point_to_line_step(
     hessian[:, 3:, 3:] = np.einsum("kn,knij->kij", weights, normal)
     gradient = np.concatenate(
         [
-            np.einsum("kn,kni->ki", weights, np.cross(x, across)),
+            np.einsum("kn,kni->ki", weights, cross(x, across)),
             np.einsum("kn,kni->ki", weights, across),
         ],
         axis=1,

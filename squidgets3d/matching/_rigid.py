@@ -73,3 +73,12 @@ def homogeneous(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
     transform[:3, :3] = rotation
     transform[:3, 3] = translation
     return transform
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products of ``(..., 3)`` vectors (faster than ``np.cross`` on small arrays)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
