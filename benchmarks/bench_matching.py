@@ -98,7 +98,11 @@ def _percentiles(samples: list[float]) -> str:
 def latency(trials: list[Trial], repeats: int) -> str:
     """One stroke resampled to 100 points, curves to 200 points; 100-curve scenes are four
     trial scenes put side by side (1.6 m apart)."""
-    lines = ["latency [ms] (one core)", "| case | p50 | p95 | p99 |", "|---|---|---|---|"]
+    lines = [
+        "latency [ms] (one core, one_stroke weights, with the eye)",
+        "| case | p50 | p95 | p99 |",
+        "|---|---|---|---|",
+    ]
     cases: list[tuple[np.ndarray, list[np.ndarray], list[bool], np.ndarray]] = []
     for i in range(0, min(len(trials), 4 * repeats), 4):
         group = trials[i : i + 4]
@@ -138,7 +142,7 @@ def latency(trials: list[Trial], repeats: int) -> str:
             match_curves(stroke, curves, closed=closed, weights=weights, eye=eye)
             hundred_all.append(time.perf_counter() - t0)
     lines.append(f"| 1 stroke (100 pts) vs 1 curve (200 pts) | {_percentiles(one)} |")
-    lines.append(f"| vs 100 curves, top_k=1 (select) | {_percentiles(hundred)} |")
+    lines.append(f"| vs 100 curves, best match only (top_k=1) | {_percentiles(hundred)} |")
     lines.append(
         f"| vs 100 curves, every match under the threshold | {_percentiles(hundred_all)} |"
     )
