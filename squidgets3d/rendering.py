@@ -164,23 +164,28 @@ class SceneRenderer:
         image = self._renderer.render().copy()
         on_top = [o for o in overlays if o.on_top]
         if on_top:
-            # Second pass with only the on-top overlays; composited where they cover pixels.
+            # Second pass with only the on-top overlays, rendered as segmentation (each tube
+            # tagged with its overlay's index) and painted in its exact, unlit colour: the
+            # paper's colours read true whatever the scene's lights.
             scn.ngeom = 0
-            for overlay in on_top:
-                _add_overlay(scn, overlay)
-            layer = self._renderer.render().copy()
-            self._renderer.enable_depth_rendering()
-            depth = self._renderer.render()
-            self._renderer.disable_depth_rendering()
-            covered = depth < 0.999 * float(depth.max())
-            image[covered] = layer[covered]
+            for index, overlay in enumerate(on_top):
+                _add_overlay(scn, overlay, tag=index)
+            self._renderer.enable_segmentation_rendering()
+            try:
+                seg = self._renderer.render()
+            finally:
+                self._renderer.disable_segmentation_rendering()
+            covered = seg[..., 0] >= 0
+            palette = np.array([o.rgb for o in on_top], dtype=np.uint8)
+            image[covered] = palette[seg[..., 0][covered]]
         return image
 
     def close(self) -> None:
         self._renderer.close()
 
 
-def _add_overlay(scn: mujoco.MjvScene, overlay: Overlay) -> None:
+def _add_overlay(scn: mujoco.MjvScene, overlay: Overlay, tag: int = -1) -> None:
+    """Add the overlay's tubes (and end dots) to the scene; `tag` becomes their objid."""
     pts = overlay.points
     if overlay.closed and len(pts) > 2:
         pts = np.vstack([pts, pts[:1]])
@@ -199,19 +204,20 @@ def _add_overlay(scn: mujoco.MjvScene, overlay: Overlay) -> None:
         mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3),
                             identity, rgba)  # fmt: skip
         mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, radius, a, b)
-        _flat(geom)
+        _flat(geom, tag, scn.ngeom)
         scn.ngeom += 1
     size = np.array([radius * (2.2 if overlay.dots or len(pts) == 1 else 1.0), 0, 0])
     for p in spheres:
         geom = scn.geoms[scn.ngeom]
         mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_SPHERE, size, p, identity, rgba)
-        _flat(geom)
+        _flat(geom, tag, scn.ngeom)
         scn.ngeom += 1
 
 
-def _flat(geom: mujoco.MjvGeom) -> None:
-    """Mostly self-lit, no highlights: overlays keep the paper's colours under any light."""
+def _flat(geom: mujoco.MjvGeom, tag: int, slot: int) -> None:
+    """Mostly self-lit, no highlights; tagged for the segmentation pass."""
     geom.emission, geom.specular, geom.shininess = 0.3, 0.0, 0.0
+    geom.objtype, geom.objid, geom.segid = int(mujoco.mjtObj.mjOBJ_UNKNOWN), tag, slot
 
 
 _CACHE: dict[tuple[int, int, int], SceneRenderer] = {}
