@@ -5,15 +5,19 @@ See docs/engine.md for the workflows, the default button mapping and what a Sess
 
 from __future__ import annotations
 
+from squidgets3d.engine._editor import ConstrainedEditor as ConstrainedEditor
+from squidgets3d.engine._editor import DragHandle as DragHandle
 from squidgets3d.engine._editor import Editor as Editor
 from squidgets3d.engine._editor import EditOutcome as EditOutcome
-from squidgets3d.engine._editor import LeastSquaresEditor as LeastSquaresEditor
 from squidgets3d.engine._history import History as History
 from squidgets3d.engine._history import HistoryEntry as HistoryEntry
 from squidgets3d.engine._records import EditRecord as EditRecord
 from squidgets3d.engine._records import Feedback as Feedback
 from squidgets3d.engine._records import SolveSummary as SolveSummary
 from squidgets3d.engine._session import DEFAULT_BUTTON_ACTIONS as DEFAULT_BUTTON_ACTIONS
+from squidgets3d.engine._session import EYE_MOVE_THRESHOLD as EYE_MOVE_THRESHOLD
 from squidgets3d.engine._session import Session as Session
+from squidgets3d.engine._session import default_eye as default_eye
 from squidgets3d.engine._stroke import Stroke as Stroke
 from squidgets3d.engine._stroke import StrokeBuilder as StrokeBuilder
+from squidgets3d.engine._targets import vertex_targets as vertex_targets

@@ -1,139 +1,197 @@
-"""The `Editor` protocol (how an edit is applied) and an honest unconstrained stand-in.
+"""The `Editor` protocol (how an edit is applied) and the constrained editor the Session uses.
 
-An editor takes the scene's current pose, a curve, parameters along it and target points,
-and returns a new qpos with a short report. The constrained solve (`squidgets3d.solve`)
-plugs in here; until it exists, `LeastSquaresEditor` moves only the curve's attribute dofs
-by unconstrained scipy least squares over the real forward kinematics (no plausibility
-constraints: no balance, no grips, no joint limits).
+An editor takes the scene, the pose to start from, a curve, the curve vertices to move and
+their targets, and returns the new pose with a report. `ConstrainedEditor` runs the
+constrained curve-fit solve (`squidgets3d.solve.solve_curve_fit`) with the scene's default
+constraints minus the ones the session has switched off; its drags run `DragSolver`, warm-
+started from the previous sample.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Literal, Protocol
 
-import mujoco
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import least_squares
 
+from constraints import ConstraintSet
+from scenes import Scene
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.errors import InputError
+from squidgets3d.solve import DragSolver, SolveResult, solve_curve_fit
+from squidgets3d.solve._gauss_newton import DEFAULT_MAX_ITERS, DEFAULT_TOL
+from squidgets3d.solve._problem import DEFAULT_REGULARIZATION
 
 
 @dataclass(frozen=True, eq=False)
 class EditOutcome:
-    """What an editor returns: qpos (nq,), RMS fit error [m], convergence, violations."""
+    """What an editor returns.
+
+    qpos: (nq,) the new pose; fit_error / fit_max: RMS and largest distance [m] of the moved
+    curve points to their targets; converged: every point within tolerance and every
+    enabled constraint satisfied; status: why the solve stopped (`SolveStatus`);
+    iterations: Gauss-Newton steps; violations: (constraint name, violation in its unit)
+    for every enabled constraint; solver: a short name of what produced it.
+    """
 
     qpos: np.ndarray = field(repr=False)
     fit_error: float
     converged: bool
     violations: tuple[tuple[str, float], ...] = ()
     solver: str = ""
+    fit_max: float = 0.0
+    status: str = ""
+    iterations: int = 0
+
+    @classmethod
+    def from_result(cls, result: SolveResult, solver: str) -> EditOutcome:
+        """Wrap a `SolveResult` (violations sorted by name, so reports are stable)."""
+        return cls(
+            qpos=np.array(result.q, dtype=float),
+            fit_error=float(result.fit_error.rms),
+            converged=bool(result.converged),
+            violations=tuple(sorted((k, float(v)) for k, v in result.violations.items())),
+            solver=solver,
+            fit_max=float(result.fit_error.max),
+            status=str(result.status),
+            iterations=int(result.iterations),
+        )
 
 
-class Editor(Protocol):
-    """Applies one edit: make the curve's points at `params` reach `targets`."""
+class DragHandle(Protocol):
+    """One drag in progress: `update(targets)` per input sample."""
 
-    def __call__(
-        self,
-        model: mujoco.MjModel,
-        qpos: np.ndarray,
-        curve: SquidgetCurve,
-        params: np.ndarray,
-        targets: np.ndarray,
-        *,
-        disabled_constraints: frozenset[str] = frozenset(),
-    ) -> EditOutcome:
-        """qpos: (nq,); params: (c,) [m] arc length along the curve at `qpos`;
-        targets: (c, 3) [m] world frame. Returns the new pose and a report."""
+    def update(self, targets: np.ndarray) -> EditOutcome:
+        """targets: (v, 3) [m] world positions for the dragged vertices."""
         ...
 
 
-def curve_point_weights(
-    curve: SquidgetCurve, data: mujoco.MjData, params: npt.ArrayLike
-) -> tuple[np.ndarray, np.ndarray]:
-    """Bind arc-length params to curve vertices: (c,) segment start index, (c,) fraction.
+class Editor(Protocol):
+    """Applies edits: make curve vertices `points` reach `targets`."""
 
-    A point at fraction t of segment i is (1 - t) * vertex i + t * vertex i + 1, so its
-    world position follows the bodies under forward kinematics.
-    """
-    pts = curve.world_points(data)
-    if curve.closed:
-        pts = np.vstack([pts, pts[:1]])
-    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    s = np.clip(np.asarray(params, dtype=float) % cum[-1] if curve.closed else params, 0, cum[-1])
-    idx = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1)
-    frac = np.where(seg[idx] > 0, (s - cum[idx]) / np.where(seg[idx] > 0, seg[idx], 1.0), 0.0)
-    return idx, np.clip(frac, 0.0, 1.0)
-
-
-def points_at(
-    curve: SquidgetCurve, data: mujoco.MjData, idx: np.ndarray, frac: np.ndarray
-) -> np.ndarray:
-    """(c, 3) [m] world positions of bound curve points (see `curve_point_weights`)."""
-    pts = curve.world_points(data)
-    nxt = (idx + 1) % len(curve) if curve.closed else idx + 1
-    return (1.0 - frac)[:, None] * pts[idx] + frac[:, None] * pts[nxt]
-
-
-class LeastSquaresEditor:
-    """STAND-IN for the constrained solve: unconstrained least squares on the curve's dofs.
-
-    Minimises sum |p_i(q) - target_i|^2 + regularization * |dv|^2 over the tangent step dv
-    restricted to `curve.dofs` (q = integratePos(q0, dv)), with scipy's trust-region solver.
-    Deterministic. Reports no violations because it checks none.
-    """
-
-    def __init__(self, *, regularization: float = 1e-4, max_nfev: int = 200) -> None:
-        if not regularization >= 0.0 or max_nfev < 1:
-            raise InputError(f"need regularization >= 0 and max_nfev >= 1, got {regularization}")
-        self.regularization = float(regularization)
-        self.max_nfev = int(max_nfev)
-
-    def __call__(
+    def edit(
         self,
-        model: mujoco.MjModel,
+        scene: Scene,
         qpos: np.ndarray,
         curve: SquidgetCurve,
-        params: np.ndarray,
+        points: np.ndarray,
         targets: np.ndarray,
         *,
         disabled_constraints: frozenset[str] = frozenset(),
     ) -> EditOutcome:
-        """See `Editor`."""
-        targets = np.asarray(targets, dtype=float)
-        data = mujoco.MjData(model)
-        q0 = np.array(qpos, dtype=float)
-        data.qpos[:] = q0
-        mujoco.mj_kinematics(model, data)
-        idx, frac = curve_point_weights(curve, data, params)
-        dofs = curve.dofs
-        if dofs.size == 0:
-            err = points_at(curve, data, idx, frac) - targets
-            rms = float(np.sqrt(np.mean(np.sum(err**2, axis=1))))
-            return EditOutcome(q0, rms, True, solver="least_squares_standin")
-        reg = np.sqrt(self.regularization)
-        dv = np.zeros(model.nv)
+        """qpos: (nq,) start pose; points: (v,) vertex indices of `curve`; targets: (v, 3)
+        [m] world frame. Must not change `scene`'s pose. Returns the new pose and a report."""
+        ...
 
-        def pose(x: np.ndarray) -> np.ndarray:
-            dv[:] = 0.0
-            dv[dofs] = x
-            q = q0.copy()
-            mujoco.mj_integratePos(model, q, dv, 1.0)
-            return q
+    def start_drag(
+        self,
+        scene: Scene,
+        qpos: np.ndarray,
+        curve: SquidgetCurve,
+        points: np.ndarray,
+        *,
+        disabled_constraints: frozenset[str] = frozenset(),
+    ) -> DragHandle:
+        """Begin a drag of vertices `points` (v,) from pose `qpos` (nq,)."""
+        ...
 
-        def residual(x: np.ndarray) -> np.ndarray:
-            data.qpos[:] = pose(x)
-            mujoco.mj_kinematics(model, data)
-            err = points_at(curve, data, idx, frac) - targets
-            return np.concatenate([err.ravel(), reg * x])
 
-        sol = least_squares(residual, np.zeros(dofs.size), method="trf", max_nfev=self.max_nfev)
-        q = pose(sol.x)
-        data.qpos[:] = q
-        mujoco.mj_kinematics(model, data)
-        err = points_at(curve, data, idx, frac) - targets
-        rms = float(np.sqrt(np.mean(np.sum(err**2, axis=1))))
-        return EditOutcome(q, rms, bool(sol.status > 0), solver="least_squares_standin")
+ConstraintChoice = Literal["default", "none"]
+
+
+class ConstrainedEditor:
+    """The constrained curve-fit solve, with the scene's default constraints.
+
+    constraints: "default" (the scene's `default_constraints` minus the session's disabled
+    ones) or "none" (the same Gauss-Newton solve with no plausibility constraints at all:
+    a comparison, never the default). regularization [m^2/rad^2], max_iters and tol [m]
+    are passed to `solve_curve_fit`; drag_iters is the warm-started iterations per sample.
+    """
+
+    def __init__(
+        self,
+        *,
+        constraints: ConstraintChoice = "default",
+        regularization: float = DEFAULT_REGULARIZATION,
+        max_iters: int = DEFAULT_MAX_ITERS,
+        tol: float = DEFAULT_TOL,
+        drag_iters: int = 4,
+    ) -> None:
+        if constraints not in ("default", "none"):
+            raise InputError(f"constraints: expected 'default' or 'none', got {constraints!r}")
+        if not regularization >= 0.0 or max_iters < 1 or not tol > 0.0 or drag_iters < 1:
+            raise InputError(
+                "need regularization >= 0, max_iters >= 1, tol > 0 and drag_iters >= 1; got "
+                f"{regularization}, {max_iters}, {tol}, {drag_iters}"
+            )
+        self.constraints: ConstraintChoice = constraints
+        self.regularization = float(regularization)
+        self.max_iters = int(max_iters)
+        self.tol = float(tol)
+        self.drag_iters = int(drag_iters)
+        self.solver = "constrained" if constraints == "default" else "unconstrained"
+
+    def constraint_set(self, scene: Scene, disabled: frozenset[str]) -> ConstraintSet | None:
+        """The scene's default constraints without `disabled` (None when "none")."""
+        if self.constraints == "none":
+            return None
+        cs = ConstraintSet.from_scene(scene)
+        for name in sorted(disabled):
+            cs.disable(name)
+        return cs
+
+    def edit(
+        self,
+        scene: Scene,
+        qpos: np.ndarray,
+        curve: SquidgetCurve,
+        points: np.ndarray,
+        targets: np.ndarray,
+        *,
+        disabled_constraints: frozenset[str] = frozenset(),
+    ) -> EditOutcome:
+        """See `Editor.edit`."""
+        result = solve_curve_fit(
+            scene,
+            curve,
+            targets,
+            points=np.asarray(points, dtype=int),
+            constraints=self.constraint_set(scene, disabled_constraints),
+            regularization=self.regularization,
+            q0=qpos,
+            max_iters=self.max_iters,
+            tol=self.tol,
+        )
+        return EditOutcome.from_result(result, self.solver)
+
+    def start_drag(
+        self,
+        scene: Scene,
+        qpos: np.ndarray,
+        curve: SquidgetCurve,
+        points: np.ndarray,
+        *,
+        disabled_constraints: frozenset[str] = frozenset(),
+    ) -> _ConstrainedDrag:
+        """See `Editor.start_drag`: a `DragSolver` bound at `qpos`."""
+        solver = DragSolver(
+            scene,
+            curve,
+            points=np.asarray(points, dtype=int),
+            constraints=self.constraint_set(scene, disabled_constraints),
+            regularization=self.regularization,
+            q0=qpos,
+            iters_per_update=self.drag_iters,
+            tol=self.tol,
+        )
+        return _ConstrainedDrag(solver, f"{self.solver}_drag")
+
+
+class _ConstrainedDrag:
+    def __init__(self, solver: DragSolver, name: str) -> None:
+        self.solver = solver
+        self.name = name
+
+    def update(self, targets: npt.ArrayLike) -> EditOutcome:
+        return EditOutcome.from_result(self.solver.update(targets), self.name)

@@ -7,18 +7,39 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from squidgets3d.engine._stroke import Stroke
+from squidgets3d.solve import PlausibilityReport
 
-EditKind = ("select", "one_stroke", "manipulate", "drag", "nothing_selected", "correction")
+EditKind = (
+    "select",
+    "one_stroke",
+    "manipulate",
+    "drag",
+    "nothing_selected",
+    "correction",
+    "undo",
+    "redo",
+)
 
 
 @dataclass(frozen=True, eq=False)
 class SolveSummary:
-    """The editor's report for one edit: RMS fit error [m], convergence, violations."""
+    """The editor's report for one edit.
+
+    solver: what solved it ("constrained", "constrained_drag", ...); fit_error / fit_max:
+    RMS and largest distance [m] of the moved curve points to their targets; converged;
+    violations: (constraint name, violation in its unit: m or rad) per enabled constraint;
+    status: why the solve stopped; iterations: Gauss-Newton steps (of the last sample for a
+    drag); points: how many curve vertices were moved.
+    """
 
     solver: str
     fit_error: float
     converged: bool
     violations: tuple[tuple[str, float], ...] = ()
+    fit_max: float = 0.0
+    status: str = ""
+    iterations: int = 0
+    points: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -29,7 +50,8 @@ class EditRecord:
     (next candidate re-applied a one-stroke edit) or "nothing_selected". `curve` is the
     selected curve's name (None when nothing was selected), `energy` its match energy,
     `alternates` the next-best (name, energy) pairs. `qpos_before`/`qpos_after` (nq,) are
-    equal for steps that do not edit; `solve` is None for them.
+    equal for steps that do not edit; `solve` and `plausibility` are None for them.
+    `plausibility` is the report on `qpos_after` with foot slip measured from `qpos_before`.
     """
 
     time: float
@@ -42,6 +64,7 @@ class EditRecord:
     solve: SolveSummary | None
     qpos_before: np.ndarray = field(repr=False)
     qpos_after: np.ndarray = field(repr=False)
+    plausibility: PlausibilityReport | None = field(default=None, repr=False)
 
     def same_as(self, other: EditRecord) -> bool:
         """Bit-for-bit equality (stroke, names, energies, poses)."""
@@ -50,6 +73,7 @@ class EditRecord:
             == (other.time, other.workflow, other.kind, other.curve, other.energy, other.alternates)
             and (self.stroke == other.stroke if self.stroke is not None else other.stroke is None)
             and repr(self.solve) == repr(other.solve)
+            and repr(self.plausibility) == repr(other.plausibility)
             and np.array_equal(self.qpos_before, other.qpos_before)
             and np.array_equal(self.qpos_after, other.qpos_after)
         )

@@ -9,26 +9,22 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
-from squidgets3d.curves import SquidgetCurve
-from squidgets3d.engine._editor import (
-    Editor,
-    EditOutcome,
-    LeastSquaresEditor,
-    curve_point_weights,
-    points_at,
-)
+from scenes import Scene
+from squidgets3d.curves import CurveSet, SquidgetCurve, abstraction_curves, rig_curves
+from squidgets3d.engine._editor import ConstrainedEditor, DragHandle, Editor, EditOutcome
 from squidgets3d.engine._history import History
 from squidgets3d.engine._records import EditRecord, Feedback, SolveSummary
-from squidgets3d.engine._rig_adapter import scene_rig_curves
 from squidgets3d.engine._stroke import Stroke, StrokeBuilder
+from squidgets3d.engine._targets import vertex_targets
 from squidgets3d.errors import InputError
 from squidgets3d.events import HANDS, WORKFLOWS, ActionEvent, ControllerSample, HeadSample
 from squidgets3d.matching import CurveMatch, MatchWeights, match_curves
+from squidgets3d.solve import PlausibilityReport, plausibility
 
 log = logging.getLogger(__name__)
 
@@ -44,6 +40,9 @@ DEFAULT_BUTTON_ACTIONS: Mapping[str, str] = {
 STICK_FLICK = 0.8
 SQUEEZE_PRESS = 0.6
 SQUEEZE_RELEASE = 0.4
+# Abstraction curves are recomputed when the head has moved this far [m] from the eye they
+# were computed for (and no stroke or drag is in progress).
+EYE_MOVE_THRESHOLD = 0.10
 
 
 @dataclass
@@ -59,13 +58,24 @@ class _Selection:
 class _Drag:
     hand: str
     index: int
-    idx: np.ndarray
-    frac: np.ndarray
-    start_points: np.ndarray
-    start_rot: np.ndarray
-    start_pos: np.ndarray
+    points: np.ndarray  # (v,) dragged vertex indices
+    start_points: np.ndarray  # (v, 3) [m] their world positions when the drag began
+    start_rot: np.ndarray  # (3, 3) controller orientation when the drag began
+    start_pos: np.ndarray  # (3,) [m] controller position when the drag began
     qpos_before: np.ndarray
+    handle: DragHandle
     last: EditOutcome | None = None
+
+
+def default_eye(scene: Scene) -> np.ndarray:
+    """(3,) [m] the eye used before any valid head sample: the renderer's default camera
+    position (framing everything that moves, from the model's default azimuth/elevation)."""
+    from squidgets3d.rendering import default_camera
+
+    cam = default_camera(scene)
+    az, el = math.radians(cam.azimuth), math.radians(cam.elevation)
+    forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    return np.asarray(cam.lookat, dtype=float) - cam.distance * forward
 
 
 def _subsample(points: np.ndarray, k: int) -> np.ndarray:
@@ -79,6 +89,11 @@ def _rotation(quat: np.ndarray) -> np.ndarray:
     mat = np.zeros(9)
     mujoco.mju_quat2Mat(mat, np.asarray(quat, dtype=float))
     return mat.reshape(3, 3)
+
+
+def _reindexed(m: CurveMatch, index: int) -> CurveMatch:
+    """The same match pointing at curve `index` of a new curve list."""
+    return replace(m, index=index)
 
 
 def _click_match(index: int, world: np.ndarray, point: np.ndarray) -> CurveMatch:
@@ -115,8 +130,15 @@ class Session:
     Args:
         scene: a loaded `scenes.Scene`; its pose is edited in place.
         workflow: one of WORKFLOWS.
-        editor: applies edits (default: `LeastSquaresEditor`, an unconstrained stand-in).
-        curves: the selectable curves (default: the scene's rig curves).
+        editor: applies edits (default: `ConstrainedEditor()`, the constrained solve with
+            the scene's default constraints minus the disabled ones).
+        curves: a fixed list of selectable curves. Default (None): the scene's rig curves
+            plus, when `abstraction` is True, its abstraction curves for the viewer's eye.
+        abstraction: compute abstraction curves (only when `curves` is None).
+        eye: [m] the eye used before the first valid head sample (default: `default_eye`).
+        eye_threshold: [m] head motion that triggers recomputing the abstraction curves.
+        hold_seconds: [s] simulated hold in each edit's plausibility report (0: none; the
+            hold costs about 70 ms per simulated second on the axe scene).
         hands: the controllers that exist; samples of other hands are an InputError.
         button_actions: button name -> action (default `DEFAULT_BUTTON_ACTIONS`).
         alternates: how many next-best matches to keep for "next candidate".
@@ -127,11 +149,15 @@ class Session:
 
     def __init__(
         self,
-        scene: object,
+        scene: Scene,
         *,
         workflow: str = "one_stroke",
         editor: Editor | None = None,
         curves: Sequence[SquidgetCurve] | None = None,
+        abstraction: bool = True,
+        eye: Sequence[float] | np.ndarray | None = None,
+        eye_threshold: float = EYE_MOVE_THRESHOLD,
+        hold_seconds: float = 0.0,
         hands: Sequence[str] = HANDS,
         button_actions: Mapping[str, str] = DEFAULT_BUTTON_ACTIONS,
         alternates: int = 3,
@@ -142,43 +168,100 @@ class Session:
         if workflow not in WORKFLOWS:
             raise InputError(f"unknown workflow {workflow!r}; known: {list(WORKFLOWS)}")
         self.scene = scene
-        self.model: mujoco.MjModel = scene.model  # type: ignore[attr-defined]
-        self.data: mujoco.MjData = scene.data  # type: ignore[attr-defined]
-        self.curves = list(curves) if curves is not None else scene_rig_curves(scene)
-        names = [c.name for c in self.curves]
-        if not self.curves or len(set(names)) != len(names):
-            raise InputError(f"curves: need at least one, with unique names; got {names}")
+        self.model: mujoco.MjModel = scene.model
+        self.data: mujoco.MjData = scene.data
+        self._fixed = curves is not None
+        self._abstraction = bool(abstraction) and curves is None
+        self._rig = list(curves) if curves is not None else list(rig_curves(scene))
+        self._set_curves(self._rig)
         unknown = sorted(set(hands).difference(HANDS))
         if unknown or not hands:
             raise InputError(f"hands: unknown {unknown}; known: {list(HANDS)}")
         for button, action in button_actions.items():
             if action not in (*DEFAULT_BUTTON_ACTIONS.values(), "redo"):
                 raise InputError(f"button {button!r}: unknown action {action!r}")
+        if not (eye_threshold > 0.0 and math.isfinite(eye_threshold)):
+            raise InputError(f"eye_threshold: expected a positive number [m], got {eye_threshold}")
+        if not (hold_seconds >= 0.0 and math.isfinite(hold_seconds)):
+            raise InputError(f"hold_seconds: expected >= 0 [s], got {hold_seconds}")
         self.workflow = workflow
-        self.editor: Editor = editor if editor is not None else LeastSquaresEditor()
+        self.editor: Editor = editor if editor is not None else ConstrainedEditor()
         self.hands = tuple(hands)
         self.button_actions = dict(button_actions)
         self.n_alternates = int(alternates)
         self.live_interval = float(live_interval)
         self.stroke_points = int(stroke_points)
         self.live_points = int(live_points)
+        self.eye_threshold = float(eye_threshold)
+        self.hold_seconds = float(hold_seconds)
         self.history = History()
         self.records: list[EditRecord] = []
         self.disabled_constraints: frozenset[str] = frozenset()
-        self._constraint_names = tuple(
-            c.name
-            for c in getattr(scene.definition, "default_constraints", ())  # type: ignore[attr-defined]
-        )
+        self._constraint_names = tuple(c.name for c in scene.definition.default_constraints)
         self._builders = {h: StrokeBuilder(h) for h in self.hands}
         self._buttons = {h: frozenset[str]() for h in self.hands}
         self._stick = dict.fromkeys(self.hands, 0.0)
         self._eye: np.ndarray | None = None
+        if eye is not None:
+            e = np.asarray(eye, dtype=float)
+            if e.shape != (3,) or not np.all(np.isfinite(e)):
+                raise InputError(f"eye: expected 3 finite numbers [m], got {eye!r}")
+            self._default_eye: np.ndarray | None = e
+        else:
+            self._default_eye = None
+        self.curve_eye: np.ndarray | None = None  # eye the abstraction curves were made for
+        self.curve_updates = 0  # how many times the abstraction curves were computed
         self._selection: _Selection | None = None
         self._drag: _Drag | None = None
         self._nothing = False
         self._live: tuple[str, float] | None = None
         self._live_time = -math.inf
         mujoco.mj_kinematics(self.model, self.data)
+
+    # ----------------------------------------------------------------- curves
+    def _set_curves(self, curves: Sequence[SquidgetCurve]) -> None:
+        names = [c.name for c in curves]
+        if not curves or len(set(names)) != len(names):
+            raise InputError(f"curves: need at least one, with unique names; got {names}")
+        self.curves: list[SquidgetCurve] = list(curves)
+        self.curve_set = CurveSet(self.curves)
+        self._closed = [c.closed for c in self.curves]
+
+    def _idle(self) -> bool:
+        return self._drag is None and not any(b.drawing for b in self._builders.values())
+
+    def _ensure_curves(self, *, refresh: bool) -> None:
+        """Compute the abstraction curves the first time they are needed; with `refresh`,
+        recompute them when the eye has moved more than `eye_threshold`."""
+        if not self._abstraction:
+            return
+        eye = self._eye if self._eye is not None else self._default_eye
+        if eye is None:
+            eye = self._default_eye = default_eye(self.scene)
+        if self.curve_eye is not None and (
+            not refresh or float(np.linalg.norm(eye - self.curve_eye)) <= self.eye_threshold
+        ):
+            return
+        mujoco.mj_kinematics(self.model, self.data)
+        new = [*abstraction_curves(self.scene, eye), *self._rig]
+        sel = self._selection
+        if sel is not None:  # keep the selection (and its alternates) valid across the update
+            names = {c.name: i for i, c in enumerate(new)}
+            kept = self.curves[sel.index]
+            if kept.name not in names:
+                new.append(kept)
+                names[kept.name] = len(new) - 1
+            sel.index = names[kept.name]
+            sel.match = _reindexed(sel.match, sel.index)
+            sel.alternates = [
+                _reindexed(a, names[self.curves[a.index].name])
+                for a in sel.alternates
+                if self.curves[a.index].name in names
+            ]
+        self._set_curves(new)
+        self.curve_eye = np.array(eye)
+        self.curve_updates += 1
+        log.debug("abstraction curves for eye %s: %d curves", eye.tolist(), len(new))
 
     # ----------------------------------------------------------------- public
     @property
@@ -220,6 +303,8 @@ class Session:
         if isinstance(event, HeadSample):
             if event.tracking_valid:
                 self._eye = np.array(event.pose.position)
+                if self._idle():
+                    self._ensure_curves(refresh=True)
             return []
         if isinstance(event, ActionEvent):
             return self._action(event.time, event.action, event.argument)
@@ -255,10 +340,10 @@ class Session:
         return MatchWeights.preset(preset)  # type: ignore[arg-type]
 
     def _match(self, points: np.ndarray, preset: str, **kw: object) -> list[CurveMatch]:
-        curves = [c.world_points(self.data) for c in self.curves]
-        closed = [c.closed for c in self.curves]
+        self._ensure_curves(refresh=False)
+        curves = self.curve_set.world_points_each(self.data)
         return match_curves(
-            points, curves, closed=closed, weights=self._weights(preset), eye=self._eye, **kw
+            points, curves, closed=self._closed, weights=self._weights(preset), eye=self._eye, **kw
         )  # type: ignore[arg-type]
 
     def _live_match(self, points: np.ndarray) -> None:
@@ -270,6 +355,8 @@ class Session:
 
     # ---------------------------------------------------------------- strokes
     def _stroke(self, stroke: Stroke) -> list[EditRecord]:
+        if self._idle():
+            self._ensure_curves(refresh=True)
         sel = self._selection
         if self.workflow == "one_stroke":
             if sel is not None and sel.pending:
@@ -334,17 +421,28 @@ class Session:
 
     def _apply(self, time: float, kind: str, stroke: Stroke | None, m: CurveMatch) -> EditRecord:
         before = self.qpos
-        outcome = self.editor(
-            self.model,
+        curve = self.curves[m.index]
+        points, targets = vertex_targets(
+            curve.world_points(self.data),
+            curve.closed,
+            m.curve_params,
+            m.curve_points,
+            m.stroke_points,
+        )
+        outcome = self.editor.edit(
+            self.scene,
             before,
-            self.curves[m.index],
-            np.asarray(m.curve_params),
-            np.asarray(m.stroke_points),
+            curve,
+            points,
+            targets,
             disabled_constraints=self.disabled_constraints,
         )
         self._set_pose(outcome.qpos)
-        self.history.push(f"{kind}:{self.curves[m.index].name}", before, self.qpos)
-        return self._record(time, kind, stroke, m, before, self.qpos, outcome)
+        self.history.push(f"{kind}:{curve.name}", before, self.qpos)
+        return self._record(time, kind, stroke, m, before, self.qpos, outcome, len(points))
+
+    def _report(self, before: np.ndarray, after: np.ndarray) -> PlausibilityReport:
+        return plausibility(self.scene, after, reference=before, hold_seconds=self.hold_seconds)
 
     def _record(
         self,
@@ -355,6 +453,7 @@ class Session:
         before: np.ndarray,
         after: np.ndarray,
         outcome: EditOutcome | None,
+        points: int = 0,
     ) -> EditRecord:
         sel = self._selection
         alternates = (
@@ -366,7 +465,14 @@ class Session:
             None
             if outcome is None
             else SolveSummary(
-                outcome.solver, outcome.fit_error, outcome.converged, outcome.violations
+                solver=outcome.solver,
+                fit_error=outcome.fit_error,
+                converged=outcome.converged,
+                violations=outcome.violations,
+                fit_max=outcome.fit_max,
+                status=outcome.status,
+                iterations=outcome.iterations,
+                points=points,
             )
         )
         record = EditRecord(
@@ -380,6 +486,7 @@ class Session:
             solve=solve,
             qpos_before=before,
             qpos_after=after,
+            plausibility=self._report(before, after) if outcome is not None else None,
         )
         self.records.append(record)
         log.debug("%s %s %s", kind, record.curve, record.energy)
@@ -397,54 +504,45 @@ class Session:
             return self._end_drag(s.time)
         pose = s.grip_pose or s.pose
         if drag is None:
+            sel = self._selection
             if (
                 self.workflow == "select_drag"
-                and self._selection is not None
+                and sel is not None
                 and s.squeeze >= SQUEEZE_PRESS
                 and s.tracking_valid
                 and not self._builders[s.hand].drawing
             ):
-                idx, frac = curve_point_weights(
-                    self.curves[self._selection.index],
-                    self.data,
-                    self._selection.match.curve_params,
+                curve = self.curves[sel.index]
+                world = curve.world_points(self.data)
+                m = sel.match
+                points, _ = vertex_targets(
+                    world, curve.closed, m.curve_params, m.curve_points, m.curve_points
                 )
-                curve = self.curves[self._selection.index]
+                handle = self.editor.start_drag(
+                    self.scene,
+                    self.qpos,
+                    curve,
+                    points,
+                    disabled_constraints=self.disabled_constraints,
+                )
                 self._drag = _Drag(
                     s.hand,
-                    self._selection.index,
-                    idx,
-                    frac,
-                    points_at(curve, self.data, idx, frac),
+                    sel.index,
+                    points,
+                    world[points].copy(),
                     _rotation(pose.orientation),
                     np.array(pose.position),
                     self.qpos,
+                    handle,
                 )
             return []
         if drag.hand != s.hand or not s.tracking_valid:
             return []
         rot = _rotation(pose.orientation) @ drag.start_rot.T
         targets = (drag.start_points - drag.start_pos) @ rot.T + np.asarray(pose.position)
-        curve = self.curves[drag.index]
-        params = self._params(curve, drag.idx, drag.frac)
-        drag.last = self.editor(
-            self.model,
-            self.qpos,
-            curve,
-            params,
-            targets,
-            disabled_constraints=self.disabled_constraints,
-        )
+        drag.last = drag.handle.update(targets)
         self._set_pose(drag.last.qpos)
         return []
-
-    def _params(self, curve: SquidgetCurve, idx: np.ndarray, frac: np.ndarray) -> np.ndarray:
-        pts = curve.world_points(self.data)
-        if curve.closed:
-            pts = np.vstack([pts, pts[:1]])
-        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-        cum = np.concatenate([[0.0], np.cumsum(seg)])
-        return cum[idx] + frac * seg[idx]
 
     def _end_drag(self, time: float) -> list[EditRecord]:
         drag, self._drag = self._drag, None
@@ -453,7 +551,18 @@ class Session:
         sel = self._selection
         self.history.push(f"drag:{self.curves[drag.index].name}", drag.qpos_before, self.qpos)
         match = sel.match if sel is not None else None
-        return [self._record(time, "drag", None, match, drag.qpos_before, self.qpos, drag.last)]
+        return [
+            self._record(
+                time,
+                "drag",
+                None,
+                match,
+                drag.qpos_before,
+                self.qpos,
+                drag.last,
+                len(drag.points),
+            )
+        ]
 
     # ---------------------------------------------------------------- actions
     def _action(self, time: float, action: str, argument: str | None) -> list[EditRecord]:

@@ -1,20 +1,26 @@
-"""Session workflows on the axe scene with synthetic controller samples along real rig curves.
+"""Session workflows on the axe scene, through the constrained solve (the Session default).
 
-The editor here is the Session default, `LeastSquaresEditor`: an unconstrained stand-in for
-the constrained solve over the real kinematics.
+Strokes are synthetic controller samples drawn along real rig curves at target poses that
+the constraints allow (made by the solve itself from a rigid move of the axe handle), so
+each edit can be checked end to end: the curve lands on the stroke, the grips hold within
+1 mm and the feet stay planted.
 """
 
 from __future__ import annotations
+
+from functools import cache
 
 import numpy as np
 import pytest
 
 import scenes
-from squidgets3d.engine import DEFAULT_BUTTON_ACTIONS, History, Session
+from squidgets3d.engine import DEFAULT_BUTTON_ACTIONS, EditRecord, History, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
+from squidgets3d.solve import solve_curve_fit
 
 EYE = [2.0, -1.0, 1.6]
+MM = 1e-3
 
 
 def dense(points: np.ndarray, per_segment: int = 12) -> np.ndarray:
@@ -45,17 +51,22 @@ def release(t: float, hand: str = "right") -> ControllerSample:
     return ControllerSample(time=t, hand=hand, pose=Pose([0.0, 0.0, 1.0]))
 
 
-def posed_arm_points() -> tuple[np.ndarray, np.ndarray]:
-    """(world points of rig:right_arm now, at a reachable changed pose)."""
+def curve_points(session: Session, name: str) -> np.ndarray:
+    curve = next(c for c in session.curves if c.name == name)
+    return curve.world_points(session.data)
+
+
+@cache
+def handle_points() -> tuple[np.ndarray, np.ndarray]:
+    """(rig:axe_handle now, at a plausible pose with the handle lifted 4 cm)."""
     scene = scenes.load("axe_chopper")
-    session = Session(scene)
-    arm = next(c for c in session.curves if c.name == "rig:right_arm")
-    now = arm.world_points(scene.data)
-    q = scene.qpos.copy()
-    for name, delta in (("right_shoulder_flex", 0.05), ("right_elbow", 0.08)):
-        q[scene.model.joint(name).qposadr[0]] += delta
-    scene.set_qpos(q)
-    return now, arm.world_points(scene.data)
+    session = Session(scene, abstraction=False)
+    handle = next(c for c in session.curves if c.name == "rig:axe_handle")
+    now = handle.world_points(scene.data)
+    result = solve_curve_fit(scene, handle, now + np.array([0.0, 0.0, 0.04]))
+    assert result.converged
+    scene.set_qpos(result.q)
+    return now, handle.world_points(scene.data)
 
 
 def new_session(**kw: object) -> Session:
@@ -64,74 +75,143 @@ def new_session(**kw: object) -> Session:
     return session
 
 
+def assert_plausible_edit(record: EditRecord) -> None:
+    """Grips within 1 mm, feet planted (no slip, no penetration), every limit kept."""
+    report = record.plausibility
+    assert record.solve is not None and report is not None
+    assert max(report.grip_drift.values()) < 1 * MM
+    assert max(report.foot_slip.values()) < 1 * MM
+    assert max(report.foot_penetration.values()) < 1 * MM
+    assert report.joint_limit_margin >= 0.0
+    assert dict(record.solve.violations)["grips"] < 1 * MM
+
+
 def test_one_stroke_selects_and_fits() -> None:
-    now, target = posed_arm_points()
+    now, target = handle_points()
     session = new_session()
     (record,) = session.feed_all(stroke_events(dense(target), 0.1))
-    assert record.kind == "one_stroke" and record.curve == "rig:right_arm"
+    assert record.kind == "one_stroke" and record.curve == "rig:axe_handle"
     assert record.alternates and record.solve is not None
-    arm = next(c for c in session.curves if c.name == "rig:right_arm")
-    # the matcher slides the correspondence by ~1-2 cm along the curve (partial matching),
-    # which bounds how closely the fit can follow the stroke: about 5 mm here
-    assert np.abs(arm.world_points(session.data) - target).max() < 1e-2
+    assert record.solve.solver == "constrained" and record.solve.converged
+    assert record.solve.fit_max < 1 * MM
+    assert_plausible_edit(record)
+    # the matched vertices land within a millimetre or so of the stroke: 0.2 mm measured
+    assert np.abs(curve_points(session, "rig:axe_handle") - target).max() < 2 * MM
     assert not np.allclose(now, target, atol=2e-2)
 
 
 def test_live_feedback_while_drawing() -> None:
-    _, target = posed_arm_points()
+    _, target = handle_points()
     session = new_session()
     events = stroke_events(dense(target), 0.1)
     session.feed_all(events[:-1])
     fb = session.feedback
-    assert fb.drawing and fb.live_curve == "rig:right_arm" and fb.live_energy is not None
+    assert fb.drawing and fb.live_curve == "rig:axe_handle" and fb.live_energy is not None
     session.feed(events[-1])
-    assert not session.feedback.drawing and session.feedback.selected == "rig:right_arm"
+    assert not session.feedback.drawing and session.feedback.selected == "rig:axe_handle"
 
 
 def test_select_manipulate_two_strokes_and_deselect() -> None:
-    now, target = posed_arm_points()
+    now, target = handle_points()
     session = new_session(workflow="select_manipulate")
     (select,) = session.feed_all(stroke_events(dense(now), 0.1))
-    assert select.kind == "select" and select.curve == "rig:right_arm"
+    assert select.kind == "select" and select.curve == "rig:axe_handle"
+    assert select.solve is None and select.plausibility is None
     np.testing.assert_array_equal(select.qpos_before, select.qpos_after)
     (edit,) = session.feed_all(stroke_events(dense(target), 1.0))
-    assert edit.kind == "manipulate" and edit.curve == "rig:right_arm"
-    assert session.feedback.selected == "rig:right_arm"  # stays selected
+    assert edit.kind == "manipulate" and edit.curve == "rig:axe_handle"
+    assert_plausible_edit(edit)
+    assert np.abs(curve_points(session, "rig:axe_handle") - target).max() < 5 * MM
+    assert session.feedback.selected == "rig:axe_handle"  # stays selected
     session.feed_all([button(2.0, "thumbstick"), release(2.01)])
     assert session.feedback.selected is None
 
 
 def test_click_selects_then_manipulates_in_one_stroke() -> None:
-    now, _ = posed_arm_points()
+    now, _ = handle_points()
     session = new_session()
-    (click,) = session.feed_all(stroke_events(now[2:3], 0.1))
-    assert click.kind == "select" and click.curve == "rig:right_arm" and click.stroke.click
-    (edit,) = session.feed_all(stroke_events(now[2:3] + np.array([0.0, 0.0, 0.05]), 1.0))
-    assert edit.kind == "manipulate" and edit.curve == "rig:right_arm"
+    (click,) = session.feed_all(stroke_events(now[1:2], 0.1))
+    assert click.kind == "select" and click.curve == "rig:axe_handle" and click.stroke.click
+    lifted = now[1] + np.array([0.0, 0.0, 0.03])
+    (edit,) = session.feed_all(stroke_events(lifted[None, :], 1.0))
+    assert edit.kind == "manipulate" and edit.curve == "rig:axe_handle"
+    assert edit.solve is not None and edit.solve.points == 1
+    assert_plausible_edit(edit)
+    assert np.linalg.norm(curve_points(session, "rig:axe_handle")[1] - lifted) < 2 * MM
 
 
-def test_select_drag_follows_the_controller() -> None:
-    now, _ = posed_arm_points()
+def test_select_drag_follows_the_controller_warm_started() -> None:
+    now, _ = handle_points()
     session = new_session(workflow="select_drag")
     (select,) = session.feed_all(stroke_events(dense(now), 0.1))
-    assert select.curve == "rig:right_arm"
+    assert select.curve == "rig:axe_handle"
+    lift = [np.array([0.0, 0.0, 0.004 * i]) for i in range(11)]
     grip = [
-        ControllerSample(
-            time=1.0 + 0.01 * i,
-            hand="right",
-            pose=Pose(now[2] + [0.0, 0.0, 0.004 * i]),
-            squeeze=1.0,
-        )
-        for i in range(10)
+        ControllerSample(time=2.0 + 0.01 * i, hand="right", pose=Pose(now[1] + d), squeeze=1.0)
+        for i, d in enumerate(lift)
     ]
-    records = session.feed_all([*grip, release(1.2)])
-    assert [r.kind for r in records] == ["drag"] and records[0].curve == "rig:right_arm"
-    assert not np.array_equal(records[0].qpos_before, records[0].qpos_after)
+    session.feed_all(grip[:3])
+    assert session.feedback.dragging
+    records = session.feed_all([*grip[3:], release(2.2)])
+    assert [r.kind for r in records] == ["drag"] and records[0].curve == "rig:axe_handle"
+    drag = records[0]
+    assert drag.solve is not None and drag.solve.solver == "constrained_drag"
+    assert_plausible_edit(drag)
+    # the grabbed points followed the controller 4 cm up
+    moved = curve_points(session, "rig:axe_handle") - now
+    assert np.abs(moved[:, 2] - 0.04).max() < 3 * MM
     assert session.history.can_undo
 
 
+def test_toggle_constraint_changes_the_solve() -> None:
+    """With the grips on, the right arm cannot leave the axe; switched off, it can."""
+    scene = scenes.load("axe_chopper")
+    probe = Session(scene, abstraction=False)
+    now = curve_points(probe, "rig:right_arm")
+    q = scene.qpos.copy()
+    for name, delta in (("right_shoulder_flex", 0.1), ("right_elbow", 0.15)):
+        q[scene.model.joint(name).qposadr[0]] += delta
+    scene.set_qpos(q)
+    target = curve_points(probe, "rig:right_arm")
+    assert np.abs(target - now).max() > 0.03
+    outcomes = {}
+    for toggled in (False, True):
+        session = new_session()
+        if toggled:
+            session.feed(ActionEvent(time=0.05, action="toggle_constraint", argument="grips"))
+        (record,) = session.feed_all(stroke_events(dense(target), 0.1))
+        assert record.curve == "rig:right_arm"
+        outcomes[toggled] = record
+    held, free = outcomes[False], outcomes[True]
+    assert max(held.plausibility.grip_drift.values()) < 1 * MM
+    assert "grips" not in dict(free.solve.violations)
+    assert max(free.plausibility.grip_drift.values()) > 1e-2
+    assert free.solve.fit_max < held.solve.fit_max
+
+
+def test_abstraction_curves_follow_the_eye_and_the_bodies() -> None:
+    session = new_session()
+    assert session.curve_updates == 1 and np.allclose(session.curve_eye, EYE)
+    names = [c.name for c in session.curves]
+    assert any(n.startswith("silhouette:") for n in names) and "rig:axe_handle" in names
+    axe = next(c for c in session.curves if c.name.startswith("silhouette:axe"))
+    before = axe.world_points(session.data)
+    _, target = handle_points()
+    session.feed_all(stroke_events(dense(target), 0.1))
+    moved = axe.world_points(session.data) - before  # body-bound: follows the axe
+    assert 0.02 < np.abs(moved[:, 2]).max() < 0.08
+    session.feed(HeadSample(time=2.0, pose=Pose(np.add(EYE, [0.05, 0.0, 0.0]))))
+    assert session.curve_updates == 1  # moved less than the threshold
+    session.feed(HeadSample(time=2.1, pose=Pose(np.add(EYE, [0.5, 0.3, 0.0]))))
+    assert session.curve_updates == 2 and np.allclose(session.curve_eye, np.add(EYE, [0.5, 0.3, 0]))
+    # without any head sample the curves come from the documented default eye
+    lone = Session(scenes.load("axe_chopper"))
+    lone.feed_all(stroke_events(dense(target), 0.1))
+    assert lone.curve_updates == 1 and lone.curve_eye is not None
+
+
 def test_next_candidate_replaces_the_edit() -> None:
-    _, target = posed_arm_points()
+    _, target = handle_points()
     session = new_session()
     (first,) = session.feed_all(stroke_events(dense(target), 0.1))
     second_name = first.alternates[0][0]
@@ -150,7 +230,7 @@ def test_far_stroke_selects_nothing() -> None:
 
 
 def test_undo_redo_round_trip_is_exact() -> None:
-    _, target = posed_arm_points()
+    _, target = handle_points()
     session = new_session()
     start = session.qpos
     (edit,) = session.feed_all(stroke_events(dense(target), 0.1))
@@ -183,7 +263,7 @@ def test_history_unit() -> None:
 
 
 def test_deterministic() -> None:
-    now, target = posed_arm_points()
+    now, target = handle_points()
     events = [
         *stroke_events(dense(target), 0.1),
         button(2.0, "a"),
@@ -202,7 +282,7 @@ def test_deterministic() -> None:
 
 
 def test_bad_events_keep_edits() -> None:
-    _, target = posed_arm_points()
+    _, target = handle_points()
     session = new_session(hands=("right",))
     session.feed_all(stroke_events(dense(target), 0.1))
     q = session.qpos
@@ -220,10 +300,14 @@ def test_bad_events_keep_edits() -> None:
     assert len(session.records) == 1 and session.history.can_undo
 
 
-def test_menu_cycles_workflow_and_mapping_documented() -> None:
+def test_menu_cycles_workflow_and_options_checked() -> None:
     session = new_session()
     session.feed_all([button(0.1, "menu"), release(0.2)])
     assert session.workflow == "select_manipulate"
     assert DEFAULT_BUTTON_ACTIONS["b"] == "undo"
     with pytest.raises(InputError):
         Session(scenes.load("axe_chopper"), workflow="nope")
+    with pytest.raises(InputError, match="hold_seconds"):
+        Session(scenes.load("axe_chopper"), hold_seconds=-1.0)
+    with pytest.raises(InputError, match="eye"):
+        Session(scenes.load("axe_chopper"), eye=[0.0, 1.0])
