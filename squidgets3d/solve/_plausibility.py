@@ -4,7 +4,7 @@ Reads the scene's declared constraints to know its feet (planted contacts), its 
 (MJCF equalities) and its balance margin. Reports grip drift, foot penetration and slip,
 joint-limit margins, the balance margin, the static wrench the root would need beyond
 what the feet can push (`mj_inverse` for the forces the pose needs, then the best contact
-and grip forces by non-negative least squares over friction pyramids), and a short
+and grip forces by bounded least squares over friction pyramids), and a short
 simulated hold with the model's position actuators holding the pose.
 """
 
@@ -20,7 +20,7 @@ from typing import Any
 import mujoco
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import nnls
+from scipy.optimize import lsq_linear
 
 from constraints import MjcfEquality, PlantedContact, polygon_margin, support_halfplanes
 from constraints._equality import equality_bodies
@@ -30,16 +30,25 @@ from scenes import Scene
 from squidgets3d.errors import InputError
 
 FALL_DROP = 0.15  # [m] a pelvis drop beyond this during the hold counts as a fall
+# Grip forces (per equality row) are bounded by this many body weights: two grips on one
+# rigid handle have nearly internal rows, and unbounded forces of 1e6 N along them leak
+# enough (their rows are consistent only to the grips' 1e-6 residual) to "hold up" a
+# character whose centre of mass is outside its feet.
+GRIP_FORCE_LIMIT = 2.0
 _NO_CONSTRAINTS: weakref.WeakKeyDictionary[mujoco.MjModel, mujoco.MjModel]
 _NO_CONSTRAINTS = weakref.WeakKeyDictionary()
+_HOLD_MODELS: weakref.WeakKeyDictionary[mujoco.MjModel, mujoco.MjModel]
+_HOLD_MODELS = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
 class HoldResult:
-    """A simulated hold: `seconds` of physics with position servos on the pose.
+    """A simulated hold: `seconds` of physics with the joint actuators holding the pose.
 
     pelvis_drop [m] (largest fall of the root body), foot_slip [m] (largest horizontal
-    motion of a planted body), grip_drift [m] (largest equality position error), fell.
+    motion of a planted body), grip_drift [m] (largest equality position error), fell;
+    peak_torque [N m] the largest actuator force (static feed-forward included);
+    feedforward: whether the servos carried the pose's static joint torques as a bias.
     """
 
     seconds: float
@@ -47,6 +56,8 @@ class HoldResult:
     foot_slip: float
     grip_drift: float
     fell: bool
+    peak_torque: float = 0.0
+    feedforward: bool = True
 
 
 @dataclass(frozen=True)
@@ -144,10 +155,18 @@ def _actuated_dofs(model: mujoco.MjModel) -> set[int]:
     return out
 
 
-def _root_wrench(
+def _static_forces(
     scene: Scene, q: np.ndarray, feet: list[tuple[int, int]], grips: MjcfEquality | None
-) -> tuple[float, float]:
-    """Unsupported root (force [N], torque [N m]) after the best contact and grip forces."""
+) -> np.ndarray:
+    """Generalised forces (nv,) the pose still needs after the best contact and grip forces.
+
+    `mj_inverse` (constraints off, qacc = 0) gives what holding q takes; bounded least
+    squares over friction-pyramid edges at the feet's contact points (>= 0) and two-sided
+    grip forces (at most GRIP_FORCE_LIMIT body weights) then supplies as much of it as
+    possible on the unactuated dofs (the root and carried free bodies). What remains on the
+    unactuated dofs is unsupported; what remains on the actuated dofs is the joint torque
+    the muscles must give.
+    """
     m = _no_constraint_model(scene.model)
     d = mujoco.MjData(m)
     d.qpos[:] = q
@@ -171,18 +190,26 @@ def _root_wrench(
             mujoco.mj_jac(m, d, jac, None, p, body)
             for edge in (normal + mu * t1, normal - mu * t1, normal + mu * t2, normal - mu * t2):
                 columns.append(jac.T @ edge)
+    n_contact = len(columns)
     if grips is not None:
         ws = workspace_for(scene.model)
         ws.update(q)
-        for row in grips.compute_jacobian(ws):
-            columns.extend([row, -row])
-    if columns:
-        b = np.array(columns).T[unactuated]
-        x, _ = nnls(b, tau[unactuated], maxiter=50 * b.shape[1])
-        residual = tau.copy()
-        residual[unactuated] -= b @ x
-    else:
-        residual = tau
+        columns.extend(grips.compute_jacobian(ws))
+    if not columns:
+        return tau
+    b = np.array(columns).T
+    weight = float(np.sum(m.body_mass)) * float(np.linalg.norm(m.opt.gravity))
+    grip_limit = GRIP_FORCE_LIMIT * max(weight, 1.0)
+    lower = np.full(b.shape[1], -grip_limit)
+    lower[:n_contact] = 0.0
+    upper = np.full(b.shape[1], grip_limit)
+    upper[:n_contact] = np.inf
+    x = lsq_linear(b[unactuated], tau[unactuated], bounds=(lower, upper), method="bvls").x
+    return tau - b @ x
+
+
+def _root_wrench(scene: Scene, residual: np.ndarray) -> tuple[float, float]:
+    """Unsupported root (force [N], torque [N m]) from `_static_forces`."""
     root_dofs = _root_dofs(scene)
     return float(np.linalg.norm(residual[root_dofs[:3]])), float(
         np.linalg.norm(residual[root_dofs[3:]])
@@ -196,27 +223,81 @@ def _root_dofs(scene: Scene) -> np.ndarray:
     return np.arange(adr, adr + 6)
 
 
+def _hold_model(model: mujoco.MjModel) -> mujoco.MjModel:
+    """The scene's model with control ranges lifted (the feed-forward shifts the servo
+    targets by tau / kp, which may pass a joint's range); force ranges stay."""
+    m = _HOLD_MODELS.get(model)
+    if m is None:
+        m = copy.copy(model)
+        m.actuator_ctrllimited[:] = 0
+        _HOLD_MODELS[model] = m
+    return m
+
+
+def _servo_controls(
+    m: mujoco.MjModel, q: np.ndarray, tau: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Controls (nu,) that make each joint actuator give `tau` (nv,) [N m] at rest at q.
+
+    Affine actuators (position servos, motors): force = gain ctrl + b0 + b1 length at zero
+    velocity, solved for ctrl. The static torque is clipped to the actuator's force range:
+    a pose that needs more than the muscles have is not held. Without `tau` the position
+    servos simply target q. Returns (ctrl, clipped torque per actuator [N m]).
+    """
+    ctrl = np.zeros(m.nu)
+    force = np.zeros(m.nu)
+    joint = int(mujoco.mjtTrn.mjTRN_JOINT)
+    per_dof: dict[int, int] = {}
+    for a in range(m.nu):
+        if int(m.actuator_trntype[a]) == joint:
+            dof = int(m.jnt_dofadr[m.actuator_trnid[a, 0]])
+            per_dof[dof] = per_dof.get(dof, 0) + 1
+    for a in range(m.nu):
+        if int(m.actuator_trntype[a]) != joint:
+            continue
+        jnt = int(m.actuator_trnid[a, 0])
+        dof, adr = int(m.jnt_dofadr[jnt]), int(m.jnt_qposadr[jnt])
+        gear = float(m.actuator_gear[a, 0])
+        gain, bias = float(m.actuator_gainprm[a, 0]), m.actuator_biasprm[a]
+        if tau is None or gain == 0.0 or gear == 0.0:
+            ctrl[a] = q[adr]
+            continue
+        f = float(tau[dof]) / gear / per_dof[dof]
+        if m.actuator_forcelimited[a]:
+            f = float(np.clip(f, *m.actuator_forcerange[a]))
+        force[a] = f * gear
+        length = gear * float(q[adr])
+        ctrl[a] = (f - float(bias[0]) - float(bias[1]) * length) / gain
+    return ctrl, force
+
+
 def _hold(
-    scene: Scene, q: np.ndarray, seconds: float, feet: list[tuple[int, int]], grips: list[int]
+    scene: Scene,
+    q: np.ndarray,
+    seconds: float,
+    feet: list[tuple[int, int]],
+    grips: list[int],
+    tau: np.ndarray | None,
 ) -> HoldResult:
-    m = scene.model
+    m = _hold_model(scene.model) if tau is not None else scene.model
     d = mujoco.MjData(m)
     d.qpos[:] = q
-    for a in range(m.nu):
-        if int(m.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT):
-            value = q[int(m.jnt_qposadr[m.actuator_trnid[a, 0]])]
-            lo, hi = m.actuator_ctrlrange[a]
-            d.ctrl[a] = np.clip(value, lo, hi) if m.actuator_ctrllimited[a] else value
+    ctrl, static = _servo_controls(m, q, tau)
+    if tau is None:
+        lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+        ctrl = np.where(m.actuator_ctrllimited.astype(bool), np.clip(ctrl, lo, hi), ctrl)
+    d.ctrl[:] = ctrl
     mujoco.mj_forward(m, d)
     root = scene.character_root
     z0 = float(d.xpos[root, 2])
     feet0 = {b: d.xpos[b, :2].copy() for b, _ in feet}
     drop = slip = drift = 0.0
+    peak = float(np.max(np.abs(static))) if static.size else 0.0
     steps = max(1, round(seconds / m.opt.timestep))
     for i in range(steps):
         mujoco.mj_step(m, d)
         if not np.all(np.isfinite(d.qpos)):
-            return HoldResult(seconds, float("inf"), float("inf"), float("inf"), True)
+            return HoldResult(seconds, float("inf"), float("inf"), float("inf"), True, peak)
         if i % 10 == 0 or i == steps - 1:
             drop = max(drop, z0 - float(d.xpos[root, 2]))
             for b, p0 in feet0.items():
@@ -225,7 +306,9 @@ def _hold(
             mine = eq_rows & np.isin(d.efc_id, grips)
             if np.any(mine):
                 drift = max(drift, float(np.max(np.abs(d.efc_pos[mine]))))
-    return HoldResult(seconds, drop, slip, drift, drop > FALL_DROP)
+            if m.nu:
+                peak = max(peak, float(np.max(np.abs(d.actuator_force))))
+    return HoldResult(seconds, drop, slip, drift, drop > FALL_DROP, peak, tau is not None)
 
 
 def plausibility(
@@ -234,9 +317,17 @@ def plausibility(
     *,
     reference: npt.ArrayLike | None = None,
     hold_seconds: float = 2.0,
+    feedforward: bool = True,
 ) -> PlausibilityReport:
     """Plausibility of pose q (nq,) (default: the scene's pose). Foot slip is measured from
-    `reference` (default: q itself, i.e. none). `hold_seconds=0` skips the hold."""
+    `reference` (default: q itself, i.e. none). `hold_seconds=0` skips the hold.
+
+    The hold simulates `hold_seconds` with every joint actuator holding q: position servos
+    on q plus, with `feedforward` (the default), the pose's static joint torques (what
+    `_static_forces` leaves on the actuated dofs once the feet and grips carry what they
+    can) as a bias, clipped to each actuator's force range. Without it the servos must
+    deflect by tau / kp to make those torques, and the sagging pose tips over.
+    """
     m = scene.model
     qq = scene.qpos if q is None else np.array(q, dtype=float)
     if qq.shape != (m.nq,) or not np.all(np.isfinite(qq)):
@@ -305,10 +396,18 @@ def plausibility(
             v = qq[j.qpos.start]
             margins.append((min(v - j.range[0], j.range[1] - v), j.name))
     limit_margin, tightest = min(margins) if margins else (float("inf"), "")
-    force, torque = _root_wrench(scene, qq, feet, grips)
+    residual = _static_forces(scene, qq, feet, grips)
+    force, torque = _root_wrench(scene, residual)
     weight = mass * float(np.linalg.norm(m.opt.gravity))
     hold = (
-        _hold(scene, qq, hold_seconds, feet, list(grips.eq_ids) if grips else [])
+        _hold(
+            scene,
+            qq,
+            hold_seconds,
+            feet,
+            list(grips.eq_ids) if grips else [],
+            residual if feedforward else None,
+        )
         if hold_seconds > 0
         else None
     )

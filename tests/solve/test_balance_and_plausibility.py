@@ -48,18 +48,46 @@ def test_line_of_action_pulled_sideways_keeps_balance(scene: scenes.Scene) -> No
     assert balanced.fit_error.max < np.max(np.linalg.norm(targets - start, axis=1))
 
 
-@pytest.mark.xfail(
-    reason="known gap: the statically balanced lean falls in the simulated hold (the PD "
-    "servos and soft contacts do not hold it); see docs/solve.md",
-    strict=False,
-)
-def test_balanced_lean_survives_the_simulated_hold(scene: scenes.Scene) -> None:
+@pytest.mark.parametrize("side", [0.8, -0.8, 0.4])
+def test_balanced_lean_survives_the_simulated_hold(scene: scenes.Scene, side: float) -> None:
     scene.reset("stance")
     curve = line_of_action(scene)
-    targets = curve.world_points(scene.data) + np.array([0.0, 0.8, 0.0])
+    targets = curve.world_points(scene.data) + np.array([0.0, side, 0.0])
     balanced = solve_curve_fit(scene, curve, targets, extra_dofs=_hips_and_legs(scene))
     report = plausibility(scene, balanced.q, reference=scene.qpos, hold_seconds=1.5)
-    assert report.hold is not None and not report.hold.fell
+    assert report.hold is not None and report.hold.feedforward
+    assert not report.hold.fell
+    assert report.hold.pelvis_drop < 0.01
+    assert report.hold.peak_torque < 300.0  # within human hip/knee/ankle torques [N m]
+
+
+@pytest.mark.parametrize("side", [0.8, -0.4])
+def test_unbalanced_lean_falls_in_the_simulated_hold(scene: scenes.Scene, side: float) -> None:
+    scene.reset("stance")
+    curve = line_of_action(scene)
+    targets = curve.world_points(scene.data) + np.array([0.0, side, 0.0])
+    unbalanced = solve_curve_fit(
+        scene,
+        curve,
+        targets,
+        extra_dofs=_hips_and_legs(scene),
+        constraints=["joint_limits", "grips", "planted_feet"],
+    )
+    report = plausibility(scene, unbalanced.q, reference=scene.qpos, hold_seconds=1.5)
+    assert report.balance_margin < 0.0
+    assert report.root_force > 0.0  # the feet cannot carry it: the root needs help
+    assert report.hold is not None and report.hold.fell
+    assert not report.plausible
+
+
+def test_hold_without_feedforward_sags(scene: scenes.Scene) -> None:
+    """Position servos alone must deflect by tau / kp to make the static torques."""
+    scene.reset("stance")
+    with_ff = plausibility(scene, hold_seconds=0.5)
+    without = plausibility(scene, hold_seconds=0.5, feedforward=False)
+    assert with_ff.hold is not None and without.hold is not None
+    assert not without.hold.feedforward
+    assert with_ff.hold.pelvis_drop < without.hold.pelvis_drop
 
 
 def test_report_of_a_floating_pose(scene: scenes.Scene) -> None:
