@@ -1,0 +1,359 @@
+"""Synthesise the bundled recordings of the axe-chopping scene (recording format v1).
+
+    python scripts/make_recordings.py                   # scenes/axe_chopper/recordings/
+    python scripts/make_recordings.py --out DIR --only demo_chop click_select
+
+Each recording is a person in VR: a head at eye height ~1.7 m that walks up from ~1.6 m
+away to draw, a right controller moving at hand speed (~0.5 m/s) at 90 Hz with trigger ramps,
+strokes drawn over or near a target curve's world points (computed from the scene at the
+recording's starting keyframe and the intended pose so far) with noise measured on the real
+CHI 2017 mid-air strokes (`scripts/_synthetic_vr.py`), button presses and squeeze holds.
+Deterministic: each recording has its own seed, the header's start time is fixed, and the
+same inputs write the same bytes. See docs/recordings.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _synthetic_vr import MidairNoise, Take  # noqa: E402
+
+import scenes  # noqa: E402
+from scenes import Scene  # noqa: E402
+from squidgets3d.curves import SquidgetCurve, abstraction_curves, rig_curves  # noqa: E402
+from squidgets3d.solve import solve_curve_fit  # noqa: E402
+from vr.recording import RecordingHeader, RecordingWriter  # noqa: E402
+
+OUT = ROOT / "scenes" / "axe_chopper" / "recordings"
+START_TIME = "2026-12-12T12:00:00Z"  # fixed: informational only, and files stay byte-stable
+GENERATOR = "scripts/make_recordings.py v1"
+# Where the person stands to draw: eye ~1.6 m high (leaning in a little), looking at the
+# character's right side and the axe; and where they start, ~1.6 m from the pelvis.
+START_EYE = np.array([0.55, -1.55, 1.72])
+DRAW_EYE = np.array([0.60, -0.85, 1.62])
+LOOK_AT = np.array([0.55, 0.0, 0.95])
+
+
+@dataclass
+class Context:
+    """The scene at the intended pose so far, the noise model and one take."""
+
+    scene: Scene
+    noise: MidairNoise
+    take: Take
+    expect: dict[str, Any]
+
+    def site(self, name: str) -> np.ndarray:
+        """(3,) [m] world position of a site at the intended pose."""
+        return self.scene.data.site(name).xpos.copy()
+
+    def rig(self, name: str) -> SquidgetCurve:
+        """The rig curve `rig:<name>`."""
+        return {c.name: c for c in rig_curves(self.scene)}[f"rig:{name}"]
+
+    def points(self, curve: SquidgetCurve) -> np.ndarray:
+        """(k, 3) [m] the curve's world points at the intended pose."""
+        return curve.world_points(self.scene.data)
+
+    def axe_silhouette(self) -> np.ndarray:
+        """(k, 3) [m] the longest axe silhouette seen from the drawing eye."""
+        curves = [c for c in abstraction_curves(self.scene, self.take.eye) if ":axe:" in c.name]
+        best = max(
+            curves,
+            key=lambda c: float(np.sum(np.linalg.norm(np.diff(self.points(c), axis=0), axis=1))),
+        )
+        return self.points(best)
+
+    def intend(self, curve: SquidgetCurve, targets: np.ndarray) -> None:
+        """Move the intended pose as the edit should (what the person then sees)."""
+        result = solve_curve_fit(self.scene, curve, targets)
+        self.scene.data.qpos[:] = result.q
+        mujoco.mj_forward(self.scene.model, self.scene.data)
+
+
+def _rotate(points: np.ndarray, centre: np.ndarray, axis: str, degrees: float) -> np.ndarray:
+    a = np.radians(degrees)
+    c, s = np.cos(a), np.sin(a)
+    rot = {
+        "y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+        "z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
+    }[axis]
+    return (points - centre) @ rot.T + centre
+
+
+# ----------------------------------------------------------------------- the stories
+def _axe_onto_log(ctx: Context) -> None:
+    """One stroke over the axe drawn 9 cm further out: blade edge onto the log's top."""
+    shift = ctx.site("log_top_centre") - ctx.site("axe_blade_edge")
+    shift[2] = 0.0
+    handle = ctx.rig("axe_handle")
+    path = ctx.points(handle) + shift
+    ctx.take.draw(path, scale=0.5)
+    ctx.intend(handle, path)
+
+
+def _arm_elbow_out(ctx: Context, *, degrees: float = 30.0) -> None:
+    """The right arm drawn with its elbow swung out and up about the shoulder-grip axis."""
+    arm = ctx.rig("right_arm")
+    path = ctx.points(arm)
+    axis = (path[2] - path[0]) / np.linalg.norm(path[2] - path[0])
+    a, rel = np.radians(degrees), path[1] - path[0]
+    path[1] = path[0] + (
+        rel * np.cos(a) + np.cross(axis, rel) * np.sin(a) + axis * (axis @ rel) * (1 - np.cos(a))
+    )
+    ctx.take.draw(path, scale=0.5)
+    ctx.expect.setdefault("elbow_targets", []).append(path[1].tolist())
+    ctx.intend(arm, path)
+
+
+def _upright(ctx: Context, degrees: float = -6.0) -> np.ndarray:
+    loa = ctx.rig("line_of_action")
+    path = _rotate(ctx.points(loa), ctx.site("pelvis_centre"), "y", degrees)
+    ctx.take.draw(path, scale=0.5)
+    ctx.intend(loa, path)
+    return path
+
+
+def demo_chop(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    ctx.take.wait(0.4)
+    _axe_onto_log(ctx)
+    ctx.take.wait(0.5)
+    _arm_elbow_out(ctx)
+    ctx.take.wait(0.5)
+    _upright(ctx)
+    ctx.take.wait(0.4)
+    ctx.expect.update(
+        kinds=["one_stroke", "one_stroke", "one_stroke"],
+        curves=["rig:axe_handle", "rig:right_arm", "rig:line_of_action"],
+    )
+    return (
+        "Demo: from stance, a one-stroke over the axe drawn 9 cm further out brings the blade "
+        "edge onto the log's top; then the right arm is drawn with its elbow swung 30 "
+        "degrees up and out (as far as the grips allow); then the line "
+        "of action 6 degrees more upright. Grips and feet hold throughout."
+    )
+
+
+def one_stroke_axe(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    ctx.take.wait(0.3)
+    _axe_onto_log(ctx)
+    ctx.take.wait(0.4)
+    ctx.expect.update(kinds=["one_stroke"], curves=["rig:axe_handle"])
+    return "One stroke over the axe, 9 cm further out: the blade edge lands on the log's top."
+
+
+def select_manipulate_arm(ctx: Context) -> str:
+    ctx.take.action("set_workflow", "select_manipulate")
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    arm = ctx.rig("right_arm")
+    ctx.take.draw(ctx.points(arm), scale=0.6)  # select: over the arm as it is
+    ctx.take.wait(0.4)
+    _arm_elbow_out(ctx)  # manipulate: elbow swung out
+    ctx.take.wait(0.3)
+    ctx.take.press("thumbstick")  # deselect
+    ctx.take.wait(0.3)
+    ctx.expect.update(kinds=["select", "manipulate"], curves=["rig:right_arm", "rig:right_arm"])
+    return (
+        "select_manipulate: a stroke over the right arm selects it, a second stroke with the "
+        "elbow swung 30 degrees out moves it there; thumbstick click deselects."
+    )
+
+
+def select_drag_line_of_action(ctx: Context) -> str:
+    ctx.take.action("set_workflow", "select_drag")
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    loa = ctx.rig("line_of_action")
+    ctx.take.draw(ctx.points(loa), scale=0.6)
+    ctx.take.wait(0.3)
+    offset = np.array([-0.05, 0.0, 0.0])
+    ctx.take.drag(offset, seconds=1.0)
+    ctx.take.wait(0.3)
+    ctx.intend(loa, ctx.points(loa) + offset)
+    ctx.expect.update(
+        kinds=["select", "drag"],
+        curves=["rig:line_of_action", "rig:line_of_action"],
+        drag_offset=offset.tolist(),
+    )
+    return (
+        "select_drag: a stroke over the line of action selects it, then squeeze held while "
+        "the hand moves 5 cm back drags it (solved every frame), released."
+    )
+
+
+def click_select(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    knee = ctx.site("right_knee")
+    ctx.take.click(knee)
+    ctx.take.wait(0.4)
+    ctx.expect.update(kinds=["select"], curves=["rig:right_leg"], click=knee.tolist())
+    return "A click (trigger pressed and released in place) at the right knee selects the leg."
+
+
+def rig_curve_gaze(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    gaze = ctx.rig("gaze")
+    path = _rotate(ctx.points(gaze), ctx.site("eyes"), "z", -15.0)
+    ctx.take.draw(path, scale=0.5)
+    ctx.take.wait(0.4)
+    ctx.intend(gaze, path)
+    ctx.expect.update(
+        kinds=["one_stroke"], curves=["rig:gaze"], gaze_tip=ctx.points(gaze)[-1].tolist()
+    )
+    return "A rig-curve edit: the gaze curve drawn 15 degrees to the right turns the head."
+
+
+def nothing_selected(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    far = np.array([[0.2, -0.55, 1.55], [0.35, -0.6, 1.62], [0.5, -0.55, 1.7]])
+    ctx.take.draw(far, scale=0.6)
+    ctx.take.wait(0.4)
+    ctx.expect.update(kinds=["nothing_selected"], curves=[None])
+    return "A stroke in the air 0.5 m in front of the character, near no curve: nothing selected."
+
+
+def next_candidate(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    left, right = ctx.rig("left_leg"), ctx.rig("right_leg")
+    # Meant for the right leg, drawn closer to the left one: the left leg is picked first.
+    path = ctx.points(right) + 0.75 * (ctx.points(left) - ctx.points(right)).mean(axis=0)
+    ctx.take.draw(path, scale=0.4)
+    ctx.take.wait(0.5)
+    ctx.take.press("a")
+    ctx.take.wait(0.4)
+    ctx.expect.update(kinds=["one_stroke", "correction"], curves=["rig:left_leg", "rig:right_leg"])
+    return (
+        "A stroke meant for the right leg drawn closer to the left one: the left leg is "
+        "picked; pressing 'a' (next candidate) re-applies the stroke to the right leg."
+    )
+
+
+def axis_lock(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    ctx.take.action("toggle_constraint", "planted_feet")
+    ctx.take.action("toggle_constraint", "planted_feet")
+    _upright(ctx, -5.0)
+    ctx.take.wait(0.4)
+    ctx.expect.update(kinds=["one_stroke"], curves=["rig:line_of_action"])
+    return (
+        "The line of action drawn 5 degrees more upright while the pelvis is held level "
+        "(a rotation lock about world x and y on the pelvis)."
+    )
+
+
+def balance_tip(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    loa = ctx.rig("line_of_action")
+    path = ctx.points(loa)
+    path[1:] += np.linspace(0.0, 1.0, path.shape[0] - 1)[:, None] * np.array([0.0, -0.45, 0.0])
+    ctx.take.draw(path, scale=0.5)
+    ctx.take.wait(0.4)
+    ctx.expect.update(kinds=["one_stroke"], curves=["rig:line_of_action"])
+    return (
+        "The line of action drawn leaning 0.45 m to the character's right, far enough to tip "
+        "it over: the balance constraint projects the lean back inside the support."
+    )
+
+
+def tracking_lost(ctx: Context) -> str:
+    ctx.take.walk(DRAW_EYE, LOOK_AT)
+    arm = ctx.rig("right_arm")
+    path = ctx.points(arm)
+    ctx.take.draw(path, scale=0.5, lose_tracking=(0.6, 0.4))
+    ctx.take.wait(0.4)
+    ctx.expect.update(kinds=["one_stroke"], curves=["rig:right_arm"], end="tracking_lost")
+    return (
+        "Tracking lost 60% into a stroke over the right arm for 0.4 s: the stroke ends "
+        "cleanly at its last valid sample and still selects the arm."
+    )
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One bundled recording: its file stem, seed, start keyframe and story."""
+
+    name: str
+    seed: int
+    keyframe: str
+    story: Callable[[Context], str]
+
+
+SPECS: tuple[Spec, ...] = (
+    Spec("demo_chop", 1001, "stance", demo_chop),
+    Spec("one_stroke_axe_onto_log", 1002, "stance", one_stroke_axe),
+    Spec("select_manipulate_arm", 1003, "stance", select_manipulate_arm),
+    Spec("select_drag_line_of_action", 1004, "stance", select_drag_line_of_action),
+    Spec("click_select", 1005, "stance", click_select),
+    Spec("rig_curve_gaze", 1006, "stance", rig_curve_gaze),
+    Spec("nothing_selected", 1007, "stance", nothing_selected),
+    Spec("next_candidate", 1008, "stance", next_candidate),
+    Spec("axis_lock", 1009, "stance", axis_lock),
+    Spec("balance_tip", 1010, "stance", balance_tip),
+    Spec("tracking_lost", 1011, "stance", tracking_lost),
+)
+
+
+def make(spec: Spec, noise: MidairNoise, out: Path) -> Path:
+    """Write one recording to `out/<name>.jsonl` (overwriting); return its path."""
+    scene = scenes.load("axe_chopper")
+    scene.reset(spec.keyframe)
+    mujoco.mj_forward(scene.model, scene.data)
+    rng = np.random.default_rng(spec.seed)
+    take = Take(noise, rng, eye=START_EYE, look_at=LOOK_AT)
+    ctx = Context(scene, noise, take, {})
+    take.wait(0.3)
+    description = spec.story(ctx)
+    header = RecordingHeader(
+        scene="axe_chopper",
+        device="synthetic",
+        profile="synthetic",
+        start_time=START_TIME,
+        meta={
+            "generator": GENERATOR,
+            "seed": spec.seed,
+            "keyframe": spec.keyframe,
+            "description": description,
+            "expect": ctx.expect,
+            "noise": noise.to_json(),
+        },
+    )
+    path = out / f"{spec.name}.jsonl"
+    with RecordingWriter(path, header, overwrite=True, fsync_interval=60.0) as writer:
+        writer.write_all(take.events)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: write the recordings (all, or the ones named with --only)."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, default=OUT, help=f"folder (default {OUT})")
+    parser.add_argument("--only", nargs="*", default=None, help="recording names to write")
+    args = parser.parse_args(argv)
+    known = [s.name for s in SPECS]
+    unknown = sorted(set(args.only or ()).difference(known))
+    if unknown:
+        parser.error(f"unknown recordings {unknown}; known: {', '.join(known)}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    noise = MidairNoise.calibrate()
+    for spec in SPECS:
+        if args.only is None or spec.name in args.only:
+            path = make(spec, noise, args.out)
+            print(f"{path}  {path.stat().st_size / 1e3:.0f} kB")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,24 @@
+"""The demo recording (`squidgets3d demo` replays it): axe onto the log, arm, line of action."""
+
+from __future__ import annotations
+
+import numpy as np
+from bundled_replay import check_plausible, check_selection, replay
+
+
+def test_demo_selects_axe_then_arm_then_line_of_action() -> None:
+    rep = replay("demo_chop")
+    check_selection(rep)
+    assert all(r.stroke is not None and r.stroke.end == "released" for r in rep.edits)
+    duration = rep.recording.events[-1].time
+    assert duration < 20.0
+
+
+def test_demo_blade_on_log_and_pose_plausible() -> None:
+    rep = replay("demo_chop")
+    rep.require_constrained_solve()
+    blade = rep.site("axe_blade_edge", rep.edits[0].qpos_after)
+    log = rep.site("log_top_centre")
+    assert abs(blade[2] - log[2]) < 0.01
+    assert np.linalg.norm(blade[:2] - log[:2]) < 0.12  # on the log's top (radius 12 cm)
+    check_plausible(rep)
