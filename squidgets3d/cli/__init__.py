@@ -20,6 +20,7 @@ _SUBCOMMANDS: tuple[str, ...] = (
     "render_cmd",
     "curves_cmd",
     "match_cmd",
+    "replay_cmd",
 )
 
 
