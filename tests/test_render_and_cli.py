@@ -77,7 +77,34 @@ def test_cli_scenes_lists_every_scene(capsys: pytest.CaptureFixture[str]) -> Non
 
 
 def test_cli_demo_writes_pictures(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["demo", "--out", str(tmp_path)]) == 0
-    for key in ("stance", "raise", "strike", "keyframes"):
-        assert (tmp_path / f"{key}.png").stat().st_size > 10_000
-    assert "69.7 kg" in capsys.readouterr().out
+    """The demo replays a recording (here a one-stroke edit over the axe handle, written by
+    the test; by default the bundled one) and says where the pictures and report are."""
+    import json
+
+    from squidgets3d.curves import rig_curves
+    from squidgets3d.events import ControllerSample, Pose
+    from vr import write_recording
+    from vr.recording import Recording, RecordingHeader
+
+    scene = scenes.load("axe_chopper")
+    handle = next(c for c in rig_curves(scene) if c.name == "rig:axe_handle")
+    ends = handle.world_points(scene.data) + np.array([0.0, 0.0, 0.03])
+    points = np.vstack([np.linspace(ends[i], ends[i + 1], 12) for i in range(len(ends) - 1)])
+    events = [
+        ControllerSample(time=0.01 * (i + 1), hand="right", pose=Pose(p), trigger=1.0)
+        for i, p in enumerate(points)
+    ]
+    events.append(
+        ControllerSample(time=0.01 * (len(points) + 1), hand="right", pose=Pose(points[-1]))
+    )
+    recording = tmp_path / "demo.jsonl"
+    header = RecordingHeader(scene="axe_chopper")
+    write_recording(recording, Recording(header=header, events=tuple(events)))
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out), "--recording", str(recording)]) == 0
+    printed = capsys.readouterr().out
+    assert f"pictures: {out / 'edits.png'}" in printed and str(out / "report.json") in printed
+    assert (out / "edits.png").stat().st_size > 10_000
+    (edit,) = json.loads((out / "report.json").read_text())["edits"]
+    assert edit["kind"] == "one_stroke" and edit["curve"] == "rig:axe_handle"
+    assert (out / edit["pictures"]["after"]).stat().st_size > 10_000
