@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
     result = replay(recording, out=args.out, pictures=not args.no_pictures, name=recording.name)
     print(result.summary())
-    pictures = sorted(f for f in result.files if f.endswith(".png"))
+    pictures = [f for f in result.files if f.endswith(".png")]  # edit order, before | after
     if pictures:
         images = [np.asarray(Image.open(args.out / f).convert("RGB")) for f in pictures]
         labels = [f.removesuffix(".png").replace("_", " ") for f in pictures]

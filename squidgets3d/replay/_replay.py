@@ -154,9 +154,10 @@ def replay(
     hold_seconds: [s] simulated hold in each plausibility report (0: none). progress: a
     tqdm bar on stderr (None: only when stderr is a terminal and the recording has at least
     `PROGRESS_MIN_EVENTS` events). name: the recording's name in the report (default: the
-    file's base name). Raises `RecordingError` for a bad recording, `SceneError` for an
-    unknown scene and `InputError` for bad options; events the engine rejects are skipped
-    and listed in the report's `input_errors`.
+    file's base name). The scene starts at the header's `meta["keyframe"]` when that is a
+    string, else at its default keyframe. Raises `RecordingError` for a bad recording,
+    `SceneError` for an unknown scene or keyframe and `InputError` for bad options; events
+    the engine rejects are skipped and listed in the report's `input_errors`.
     """
     if workflow is not None and workflow not in WORKFLOWS:
         raise InputError(f"unknown workflow {workflow!r}; known: {list(WORKFLOWS)}")
@@ -166,10 +167,14 @@ def replay(
     else:
         rec, file_name = read_recording(recording), name or Path(recording).name
     read_s = time.perf_counter() - started
+    keyframe = rec.header.meta.get("keyframe")
     scene = scenes.load(rec.header.scene)
+    if isinstance(keyframe, str):
+        scene.reset(keyframe)  # an unknown keyframe raises SceneError, listing the known ones
     session = Session(scene, workflow=workflow or "one_stroke", hold_seconds=hold_seconds)
     folder = Path(out) if out is not None else None
     painter = scenes.load(rec.header.scene) if folder is not None and pictures else None
+    start = scene.qpos
     edits: list[dict[str, Any]] = []
     poses: list[tuple[str, np.ndarray]] = []
     errors: list[dict[str, Any]] = []
@@ -221,7 +226,7 @@ def replay(
     finally:
         bar.close()
     final = session.qpos
-    poses.append(("final", final))
+    poses = [("start", start), *poses, ("final", final)]
     by_kind = Counter(e["kind"] for e in edits)
     changed = [e for e in edits if e["solve"] is not None]
     report = _finite(
@@ -235,6 +240,7 @@ def replay(
                 "profile": rec.header.profile,
                 "events": len(rec.events),
                 "truncated": rec.truncated,
+                "keyframe": keyframe if isinstance(keyframe, str) else None,
             },
             "options": {
                 "workflow": workflow or "one_stroke",

@@ -148,3 +148,19 @@ def test_cli_replay_bad_recording_is_one_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.jsonl:4" in err[0] and "trigger" in err[0]
     assert main(["replay", str(tmp_path / "missing.jsonl")]) == 2
+
+
+def test_bundled_demo_recording_replays_identically(tmp_path: Path) -> None:
+    from squidgets3d.cli.demo_cmd import bundled_recording
+
+    path = bundled_recording()
+    if not path.is_file():
+        pytest.skip(f"{path} is not there (partial checkout)")
+    a = replay(path, out=tmp_path / "a", pictures=False)
+    replay(path, out=tmp_path / "b", pictures=False)
+    assert (tmp_path / "a" / "report.json").read_bytes() == (
+        tmp_path / "b" / "report.json"
+    ).read_bytes()
+    edits = [e for e in a.report["edits"] if e["solve"] is not None]
+    assert [e["curve"] for e in edits] == ["rig:axe_handle", "rig:right_arm", "rig:line_of_action"]
+    assert all(e["plausibility"]["plausible"] for e in edits)
