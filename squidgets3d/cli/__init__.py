@@ -20,6 +20,7 @@ _SUBCOMMANDS: tuple[str, ...] = (
     "render_cmd",
     "curves_cmd",
     "match_cmd",
+    "vr_cmd",
     "replay_cmd",
 )
 

@@ -1,0 +1,139 @@
+"""`squidgets3d vr`: pose a scene live in VR through OpenXR; every session records itself."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import threading
+from pathlib import Path
+
+import scenes
+from squidgets3d.errors import InputError
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "vr",
+        help="pose a scene live in VR (OpenXR controllers, headset view); records the session",
+        description=(
+            "Open the OpenXR runtime, read both controllers and the head, feed them to the "
+            "interaction engine (the same path as `replay`) and render the scene with its "
+            "curves and strokes in the headset. Every session is recorded (format v1); stop "
+            "with Ctrl-C (or SIGTERM). Exit status: 0 done, 2 no usable runtime, 3 the "
+            "runtime went away mid-session (the recording is complete up to then)."
+        ),
+    )
+    p.add_argument("--scene", default="axe_chopper", help="registered scene name (see `scenes`)")
+    p.add_argument(
+        "--record",
+        type=Path,
+        metavar="FILE",
+        help="recording to write (default: out/sessions/<scene>-<UTC time>.jsonl)",
+    )
+    p.add_argument(
+        "--stage",
+        default="0,0,0,0",
+        metavar="X,Y,Z,YAW",
+        help="where the user's stage sits in the scene: metres and degrees (default 0,0,0,0)",
+    )
+    p.add_argument(
+        "--frames",
+        type=int,
+        metavar="N",
+        help="stop after N headset frames (with --headless-input: N input polls)",
+    )
+    p.add_argument(
+        "--headless-input",
+        action="store_true",
+        help="input only, no headset view (XR_MND_headless: runtimes or CI without GL)",
+    )
+    p.add_argument("--rate", type=float, default=250.0, help="input polls per second (default 250)")
+    p.add_argument(
+        "--eye-size",
+        type=int,
+        default=512,
+        metavar="PX",
+        help="cap of the per-eye image size in pixels (default 512)",
+    )
+    p.add_argument(
+        "--workflow",
+        choices=("one_stroke", "select_manipulate", "select_drag"),
+        help="start in this workflow (default one_stroke; the menu button cycles them)",
+    )
+    p.add_argument("--hide-curves", action="store_true", help="do not draw the scene's curves")
+    p.add_argument(
+        "--summary", type=Path, metavar="FILE", help="also write the session summary as JSON"
+    )
+    p.set_defaults(func=run)
+
+
+def _ms(seconds: float) -> str:
+    return "n/a" if seconds != seconds else f"{1000 * seconds:.1f} ms"
+
+
+def run(args: argparse.Namespace) -> int:
+    from vr.coordinates import StagePlacement
+    from vr.live import run_live
+
+    if args.frames is not None and args.frames < 1:
+        raise InputError(f"--frames: expected a positive count, got {args.frames}")
+    if not args.rate > 0:
+        raise InputError(f"--rate: expected polls per second > 0, got {args.rate}")
+    placement = StagePlacement.parse(args.stage)
+    scene = scenes.load(args.scene)
+    stop = threading.Event()
+
+    def request_stop(signum: int, frame: object) -> None:
+        stop.set()
+
+    previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        summary = run_live(
+            scene,
+            args.scene,
+            recording=args.record,
+            placement=placement,
+            headless=args.headless_input,
+            frames=args.frames,
+            rate_hz=args.rate,
+            max_eye_size=args.eye_size,
+            show_curves=not args.hide_curves,
+            workflow=args.workflow,
+            stop=stop,
+            on_ready=lambda: print("squidgets3d vr: live (Ctrl-C to stop)", flush=True),
+        )
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    data = summary.to_json()
+    if args.summary is not None:
+        args.summary.parent.mkdir(parents=True, exist_ok=True)
+        args.summary.write_text(json.dumps(data, indent=1) + "\n")
+    kinds: dict[str, int] = {}
+    for record in summary.records:
+        kinds[record.kind] = kinds.get(record.kind, 0) + 1
+    print(f"recording: {summary.recording} ({summary.events} events, profile {summary.profile})")
+    print(f"input: {summary.polls} polls; edits: {kinds or 'none'}")
+    last = next((r for r in reversed(summary.records) if r.curve), None)
+    if last is not None:
+        print(f"last curve: {last.curve} ({last.kind})")
+    if not args.headless_input:
+        print(
+            f"frames: {summary.frames} ({summary.rendered} rendered), frame time p50 "
+            f"{_ms(data['frame_time_p50'])}, p95 {_ms(data['frame_time_p95'])}"  # type: ignore[arg-type]
+        )
+    if summary.drag_latencies:
+        print(
+            f"drag updates: {len(summary.drag_latencies)}, sample to applied edit p50 "
+            f"{_ms(data['drag_latency_p50'])}, p95 {_ms(data['drag_latency_p95'])}"  # type: ignore[arg-type]
+        )
+    if summary.lost_reason is not None:
+        print(
+            f"squidgets3d vr: the session ended: {summary.lost_reason}; the recording "
+            f"{summary.recording} is complete up to that moment",
+            file=sys.stderr,
+        )
+        return 3
+    return 0

@@ -1,0 +1,108 @@
+"""The live session end to end: Monado's remote driver -> OpenXR -> `squidgets3d vr` -> the
+engine -> its own recording, which replays to the same result; and a runtime killed mid-session.
+
+Each test starts its own monado-service and runs `squidgets3d vr --headless-input` through
+Monado's loader (`live_session_cli.py`); every scripted step waits until the live session has
+recorded it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from live_session_cli import (
+    axe_handle_stroke,
+    draw_stroke,
+    put_head,
+    recorded_lines,
+    remote_controller,
+    start_vr,
+)
+
+import scenes
+from squidgets3d.engine import Session
+from vr import read_recording
+from vr.monado import MonadoService
+from vr.monado_remote import RemoteDriverClient
+
+pytestmark = pytest.mark.live
+
+
+def axe_head(qpos: list[float] | np.ndarray) -> np.ndarray:
+    scene = scenes.load("axe_chopper")
+    scene.data.qpos[:] = qpos
+    import mujoco
+
+    mujoco.mj_kinematics(scene.model, scene.data)
+    return scene.data.site("axe_head_centre").xpos.copy()
+
+
+def replay(path: Path) -> tuple[Session, list]:
+    recording = read_recording(path)
+    session = Session(scenes.load(recording.header.scene))
+    return session, session.feed_all(recording.events)
+
+
+def test_live_stroke_moves_the_axe_and_its_recording_replays(
+    monado: MonadoService, tmp_path: Path
+) -> None:
+    stroke = axe_handle_stroke(offset=(0.0, 0.0, 0.06))  # "the axe, 6 cm higher"
+    vr = start_vr(monado, tmp_path, "--headless-input")
+    with RemoteDriverClient(monado.port) as remote:
+        put_head(remote)
+        vr.wait_live()
+        draw_stroke(remote, vr, stroke)
+    code, _out, err, summary = vr.finish()
+    assert code == 0, err
+    assert summary is not None and summary["error"] is None
+    assert summary["profile"] == "/interaction_profiles/valve/index_controller"
+    edits = [r for r in summary["records"] if r["kind"] == "one_stroke"]
+    assert len(edits) == 1, summary["records"]
+    assert "axe" in edits[0]["curve"], edits[0]
+
+    start = scenes.load("axe_chopper").data.site("axe_head_centre").xpos.copy()
+    moved = axe_head(summary["final_qpos"])
+    target = stroke[-1]  # the stroke ends where the head should go
+    assert np.linalg.norm(moved - target) < 0.5 * np.linalg.norm(start - target), (start, moved)
+    assert moved[2] - start[2] > 0.03, "the axe head rose toward the stroke"
+
+    lines = recorded_lines(vr.recording)
+    assert lines[0]["profile"] == summary["profile"]
+    assert len(lines) - 1 == summary["events"]
+    session, records = replay(vr.recording)
+    replayed = [r for r in records if r.kind == "one_stroke"]
+    assert [r.curve for r in replayed] == [edits[0]["curve"]]
+    assert np.array_equal(session.qpos, np.asarray(summary["final_qpos"])), np.max(
+        np.abs(session.qpos - np.asarray(summary["final_qpos"]))
+    )
+    print(
+        f"live stroke: {len(stroke)} points sent, {summary['events']} events recorded, "
+        f"selected {edits[0]['curve']}, axe head moved {np.round(moved - start, 4)} m "
+        f"(target offset 0.06 up), replay: same curve, qpos bit-identical"
+    )
+
+
+def test_runtime_killed_mid_session_ends_cleanly_with_the_recording_intact(
+    monado: MonadoService, tmp_path: Path
+) -> None:
+    vr = start_vr(monado, tmp_path, "--headless-input")
+    with RemoteDriverClient(monado.port) as remote:
+        put_head(remote)
+        vr.wait_live()
+        stroke = axe_handle_stroke()
+        remote.send_controller("right", remote_controller(stroke[0], trigger=0.9))
+        vr.wait_recorded("the trigger press", lambda e: e.get("trigger", 0.0) > 0.8)
+        monado.kill()  # SIGKILL mid-stroke, as a crash would
+    code, _out, err, summary = vr.wait(timeout=60.0)
+    assert code == 3, (code, err)
+    assert "Traceback" not in err
+    assert "complete up to that moment" in err
+    raw = vr.recording.read_bytes()
+    assert raw.endswith(b"\n"), "the last line is complete"
+    recording = read_recording(vr.recording)
+    assert not recording.truncated
+    assert len(recording.events) == summary["events"] > 3
+    assert any(getattr(e, "trigger", 0.0) > 0.8 for e in recording.events)
+    print(f"killed mid-stroke: exit {code}, {len(recording.events)} events read back intact")

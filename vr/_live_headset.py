@@ -1,0 +1,278 @@
+"""The headset half of a live session: one OpenXR session that renders and reads input.
+
+`LiveHeadsetView` is a `HeadsetView` whose instance also enables
+`XR_KHR_convert_timespec_time` (input times), that draws a `FrameContent` (overlays and a
+status panel) into every eye, and that reports interaction profile changes. `SharedInput` is
+an `OpenXRInput` that owns no instance or session: it creates its actions and spaces on the
+view's session, and leaves the session's events to the view (only the main thread pumps
+them). The main thread runs frames; an `InputLoop` thread polls, records and feeds the engine.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import math
+import threading
+import time
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+import xr
+
+from squidgets3d.rendering import _add_overlay
+from vr._live_overlays import FrameContent, StrokeShadow, snapshot
+from vr._xr_session import quietly
+from vr.coordinates import StagePlacement, openxr_pose_to_world
+from vr.errors import RuntimeLost, VRError
+from vr.headset import HeadsetView
+from vr.live import InputLoop, LiveFeed, LiveSummary, render_qpos
+from vr.openxr_input import OpenXRInput
+
+logger = logging.getLogger(__name__)
+
+
+class LiveHeadsetView(HeadsetView):
+    """A `HeadsetView` drawing `content()` (taken once per frame) over the scene."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        placement: StagePlacement,
+        content: Callable[[], FrameContent],
+        *,
+        max_eye_size: int,
+    ) -> None:
+        super().__init__(model, data, placement, max_eye_size=max_eye_size)
+        self.content = content
+        self.on_profile_changed: Callable[[], None] | None = None
+        self._frame_content: FrameContent | None = None
+        self._scene_ready = False  # the MjvScene holds this frame's geoms and overlays
+
+    def _create_session(self) -> None:
+        assert self._gl is not None
+        self._instance = xr.create_instance(
+            xr.InstanceCreateInfo(
+                application_info=xr.ApplicationInfo(
+                    application_name="squidgets3d", engine_name="squidgets3d"
+                ),
+                enabled_extension_names=[
+                    xr.KHR_OPENGL_ENABLE_EXTENSION_NAME,
+                    xr.MNDX_EGL_ENABLE_EXTENSION_NAME,
+                    xr.KHR_CONVERT_TIMESPEC_TIME_EXTENSION_NAME,
+                ],
+            )
+        )
+        system = xr.get_system(
+            self._instance, xr.SystemGetInfo(form_factor=xr.FormFactor.HEAD_MOUNTED_DISPLAY)
+        )
+        xr.get_opengl_graphics_requirements_khr(self._instance, system)
+        self._binding = self._gl.binding()
+        self._session = xr.create_session(
+            self._instance,
+            xr.SessionCreateInfo(
+                system_id=system, next=ctypes.cast(ctypes.pointer(self._binding), ctypes.c_void_p)
+            ),
+        )
+        self._space = xr.create_reference_space(
+            self._session,
+            xr.ReferenceSpaceCreateInfo(
+                reference_space_type=xr.ReferenceSpaceType.STAGE, pose_in_reference_space=xr.Posef()
+            ),
+        )
+        self._system = system
+
+    def _process_events(self) -> None:
+        assert self._instance is not None and self._session is not None
+        self._status.pump(self._instance, self._session, on_profile_changed=self.on_profile_changed)
+
+    def frame(self) -> bool:
+        self._frame_content = self.content()
+        render_qpos(self.model, self.data, self._frame_content.qpos)
+        self._scene_ready = False
+        return super().frame()
+
+    def _render_eye(
+        self,
+        position: tuple[float, float, float],
+        orientation_xyzw: tuple[float, float, float, float],
+        fov: tuple[float, float, float, float],
+        width: int,
+        height: int,
+    ) -> None:
+        assert self._mjr is not None and self._scene is not None
+        eye = openxr_pose_to_world(position, orientation_xyzw, self.placement)
+        rotation = np.empty(9)
+        mujoco.mju_quat2Mat(rotation, np.asarray(eye.orientation, dtype=float))
+        rotation = rotation.reshape(3, 3)
+        forward, up = rotation @ (0.0, 1.0, 0.0), rotation @ (0.0, 0.0, 1.0)
+        content = self._frame_content
+        if not self._scene_ready:  # once per frame: both eyes see the same geoms
+            mujoco.mjv_updateScene(
+                self.model, self.data, self._option, None, self._camera,
+                mujoco.mjtCatBit.mjCAT_ALL, self._scene,
+            )  # fmt: skip
+            if content is not None:
+                for overlay in content.overlays:
+                    _add_overlay(self._scene, overlay)
+            self._scene_ready = True
+        near = float(self.model.vis.map.znear * self.model.stat.extent)
+        far = float(self.model.vis.map.zfar * self.model.stat.extent)
+        left, right, top, bottom = (near * math.tan(a) for a in fov)
+        self._scene.stereo = mujoco.mjtStereo.mjSTEREO_NONE
+        for camera in self._scene.camera:
+            camera.pos[:] = eye.position
+            camera.forward[:] = forward
+            camera.up[:] = up
+            camera.frustum_near = near
+            camera.frustum_far = far
+            camera.frustum_center = 0.5 * (left + right)
+            camera.frustum_width = 0.5 * (right - left)
+            camera.frustum_bottom = bottom
+            camera.frustum_top = top
+            camera.orthographic = 0
+        viewport = mujoco.MjrRect(0, 0, width, height)
+        mujoco.mjr_render(viewport, self._scene, self._mjr)
+        if content is not None:  # the status panel, head-locked in the lower left
+            mujoco.mjr_overlay(
+                mujoco.mjtFont.mjFONT_NORMAL,
+                mujoco.mjtGridPos.mjGRID_BOTTOMLEFT,
+                viewport,
+                content.status[0],
+                content.status[1],
+                self._mjr,
+            )
+
+    @property
+    def last_content(self) -> FrameContent | None:
+        """What the last frame drew."""
+        return self._frame_content
+
+    @property
+    def instance(self) -> xr.Instance:
+        if self._instance is None:
+            raise VRError("the headset view is not open")
+        return self._instance
+
+    @property
+    def session(self) -> xr.Session:
+        if self._session is None:
+            raise VRError("the headset view is not open")
+        return self._session
+
+
+class SharedInput(OpenXRInput):
+    """Controller and head input on the session of a `LiveHeadsetView` (which pumps events)."""
+
+    def __init__(self, view: LiveHeadsetView, placement: StagePlacement) -> None:
+        super().__init__(placement)
+        self.view = view
+
+    def open(self) -> SharedInput:
+        self._instance = self.view.instance
+        self._session = self.view.session
+        self._status = self.view._status  # one life cycle, pumped by the view
+        name = xr.get_instance_properties(self._instance).runtime_name
+        self.runtime_name = name.decode() if isinstance(name, bytes) else str(name)
+        pointer = xr.get_instance_proc_addr(self._instance, "xrConvertTimespecTimeToTimeKHR")
+        self._convert_time = ctypes.cast(pointer, xr.PFN_xrConvertTimespecTimeToTimeKHR)
+        self._create_actions()
+        self._create_spaces()
+        self.view.on_profile_changed = self._read_interaction_profiles
+        return self
+
+    def _process_events(self) -> None:
+        if self._status.state in (xr.SessionState.STOPPING, xr.SessionState.EXITING):
+            raise RuntimeLost("the OpenXR runtime stopped the session")
+
+    def close(self) -> None:
+        """Destroy the actions and spaces only: the view owns the session and instance."""
+        for space in self._spaces:
+            quietly(xr.destroy_space, space)
+        for action in self._actions.values():
+            quietly(xr.destroy_action, action)
+        if self._action_set is not None:
+            quietly(xr.destroy_action_set, self._action_set)
+        self._spaces.clear()
+        self._actions.clear()
+        self._action_set = None
+        self._session = None
+        self._instance = None
+        self._convert_time = None
+
+
+def run_with_headset(
+    scene: object,
+    feed: LiveFeed,
+    summary: LiveSummary,
+    placement: StagePlacement,
+    meta: dict[str, object],
+    stop: threading.Event,
+    *,
+    frames: int | None,
+    rate_hz: float,
+    max_eye_size: int,
+    show_curves: bool,
+    on_ready: Callable[[], None] | None,
+) -> None:
+    """Frames on this thread, input on another, until stopped, `frames` done or lost."""
+    model = scene.model  # type: ignore[attr-defined]
+    render_data = mujoco.MjData(model)
+    shadow = StrokeShadow(feed.session.hands)
+    feed.listeners.append(shadow.feed)
+    note = [""]
+
+    def content() -> FrameContent:
+        with feed.lock:
+            return snapshot(feed.session, shadow, show_curves=show_curves, frame_note=note[0])
+
+    view = LiveHeadsetView(model, render_data, placement, content, max_eye_size=max_eye_size)
+    with view:
+        reader = SharedInput(view, placement)
+        reader.open()
+        summary.runtime = meta["runtime"] = feed.device = reader.runtime_name
+        loop = InputLoop(reader, feed, rate_hz=rate_hz, meta=meta, stop=stop)
+        worker = threading.Thread(target=loop.run, name="squidgets3d-live-input", daemon=True)
+        started = False
+        try:
+            deadline = time.monotonic() + view.focus_timeout
+            while not stop.is_set() and (frames is None or summary.frames < frames):
+                if not started and reader.session_state == xr.SessionState.FOCUSED:
+                    worker.start()
+                    started = True
+                    if on_ready is not None:
+                        on_ready()
+                if not started and time.monotonic() > deadline:
+                    raise VRError(
+                        f"the OpenXR session reached {reader.session_state.name} but not "
+                        f"FOCUSED within {view.focus_timeout:.0f} s: no controller input"
+                    )
+                if started and not worker.is_alive():
+                    break  # input ended: runtime lost or an error
+                begin = time.perf_counter()
+                try:
+                    rendered = view.frame()
+                except RuntimeLost as exc:
+                    summary.lost_reason = str(exc)
+                    break
+                summary.frames += 1
+                summary.rendered += int(rendered)
+                summary.frame_times.append(time.perf_counter() - begin)
+                content = view.last_content
+                summary.overlays_per_frame.append(0 if content is None else len(content.overlays))
+                if summary.frames % 10 == 0:
+                    times = summary.frame_times[-30:]
+                    note[0] = f"{1000 * float(np.median(times)):.0f} ms"
+        finally:
+            stop.set()
+            if started:
+                worker.join(timeout=10.0)
+            else:
+                loop.run()  # stop is set: records nothing, but writes the recording's header
+            reader.close()
+        summary.polls, summary.profile = loop.polls, loop.profile
+        summary.lost_reason = summary.lost_reason or loop.lost_reason
+        if loop.error is not None:
+            raise loop.error

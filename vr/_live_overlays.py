@@ -1,0 +1,136 @@
+"""What the headset draws over the scene in a live session, taken from the engine's state.
+
+`FrameContent` is one frame's snapshot: the pose, the overlays (tubes in the world, drawn into
+MuJoCo's scene with `squidgets3d.rendering`) and the status panel's lines. `snapshot` builds it
+from a `Session` and the stroke being drawn; the caller holds the engine's lock meanwhile.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from squidgets3d.engine import Session, StrokeBuilder
+from squidgets3d.events import ControllerSample
+from squidgets3d.rendering import COLOURS, Overlay
+
+CURVE_WIDTH = 0.006  # [m]
+DRAWN_POINTS = 24  # curves are drawn with at most this many points (software GL is slow)
+HIGHLIGHT_WIDTH = 0.012  # [m]
+
+
+@dataclass(frozen=True)
+class FrameContent:
+    """One frame: qpos (nq,), overlays in the world frame, status panel lines."""
+
+    qpos: np.ndarray
+    overlays: tuple[Overlay, ...]
+    status: tuple[str, str]
+
+
+def _thin(points: np.ndarray, k: int = DRAWN_POINTS) -> np.ndarray:
+    """At most k of the rows of points (n, 3), evenly by index, both ends kept."""
+    if points.shape[0] <= k:
+        return points
+    return points[np.unique(np.linspace(0, points.shape[0] - 1, k).round().astype(int))]
+
+
+class StrokeShadow:
+    """The strokes being drawn, cut exactly as the engine cuts them (its own `StrokeBuilder`
+    per hand, fed the same samples): the engine keeps its builders private."""
+
+    def __init__(self, hands: tuple[str, ...]) -> None:
+        self.builders = {hand: StrokeBuilder(hand) for hand in hands}
+
+    def feed(self, event: object) -> None:
+        if isinstance(event, ControllerSample) and event.hand in self.builders:
+            self.builders[event.hand].feed(event)
+
+    def drawing(self) -> list[np.ndarray]:
+        """(n, 3) points of every stroke in progress."""
+        out = []
+        for builder in self.builders.values():
+            if builder.drawing:
+                points = np.asarray(builder.current_points(), dtype=float)
+                if points.shape[0]:
+                    out.append(points)
+        return out
+
+
+def snapshot(
+    session: Session,
+    shadow: StrokeShadow,
+    *,
+    show_curves: bool = True,
+    frame_note: str = "",
+) -> FrameContent:
+    """The frame content of `session` now (call with the engine's lock held)."""
+    feedback = session.feedback
+    by_name: Mapping[str, object] = {c.name: c for c in session.curves}
+    overlays: list[Overlay] = []
+    if show_curves:
+        for curve in session.curves:
+            colour = COLOURS.get(curve.kind, COLOURS["abstraction"])
+            overlays.append(
+                Overlay(
+                    _thin(curve.world_points(session.data)),
+                    rgb=colour,
+                    width=CURVE_WIDTH,
+                    closed=curve.closed,
+                )
+            )
+    for name in feedback.alternates:
+        curve = by_name.get(name)
+        if curve is not None:
+            overlays.append(
+                Overlay(
+                    curve.world_points(session.data),  # type: ignore[attr-defined]
+                    rgb=COLOURS["selected"],
+                    width=CURVE_WIDTH * 1.5,
+                    closed=curve.closed,  # type: ignore[attr-defined]
+                    alpha=0.4,
+                )
+            )
+    for name, width, colour in (
+        (feedback.live_curve, HIGHLIGHT_WIDTH, COLOURS["stroke"]),
+        (feedback.selected, HIGHLIGHT_WIDTH, COLOURS["selected"]),
+    ):
+        curve = by_name.get(name) if name else None
+        if curve is not None:
+            overlays.append(
+                Overlay(
+                    curve.world_points(session.data),  # type: ignore[attr-defined]
+                    rgb=colour,
+                    width=width,
+                    closed=curve.closed,  # type: ignore[attr-defined]
+                )
+            )
+    for points in shadow.drawing():
+        overlays.append(Overlay(points, rgb=COLOURS["stroke"], width=0.008, dots=len(points) < 3))
+    return FrameContent(
+        qpos=np.array(session.data.qpos),
+        overlays=tuple(overlays),
+        status=status_lines(session, frame_note),
+    )
+
+
+def status_lines(session: Session, frame_note: str = "") -> tuple[str, str]:
+    """(labels, values) of the status panel: workflow, selection, last edit and violations."""
+    feedback = session.feedback
+    last = session.records[-1] if session.records else None
+    violations = "none"
+    if last is not None and last.solve is not None and last.solve.violations:
+        violations = ", ".join(f"{name} {value:.3g}" for name, value in last.solve.violations[:3])
+    labels = ["workflow", "selected", "last edit", "violations"]
+    values = [
+        feedback.workflow + (" (dragging)" if feedback.dragging else ""),
+        feedback.selected or ("nothing matched" if feedback.nothing_selected else "-"),
+        "-" if last is None else f"{last.kind} {last.curve or ''}".strip(),
+        violations,
+    ]
+    if frame_note:
+        labels.append("frame")
+        values.append(frame_note)
+    return "\n".join(labels), "\n".join(values)

@@ -1,0 +1,395 @@
+"""The live VR session: OpenXR input into the interaction engine, recorded, shown in the headset.
+
+`run_live(scene, ...)` opens the OpenXR runtime, then, until it is told to stop, the frame
+budget is used up or the runtime goes away:
+
+- polls both controllers and the head (`vr.openxr_input`), rebases their times so that the
+  first poll is t = 0, writes every event to a `RecordingWriter` and feeds the very same event
+  object to `squidgets3d.engine.Session.feed`: replaying the recording runs exactly what the
+  live session ran;
+- with the headset view (default), renders the scene once per eye on the main thread with the
+  overlays drawn in (`vr._live_overlays`): input runs on its own thread, so a slow frame never
+  lowers the input rate and a slow solve never drops a frame. One lock guards the engine;
+  each frame copies the pose and the overlays under it and renders from its own `MjData`;
+- `headless=True` reads input only (`XR_MND_headless`, no graphics binding).
+
+The recording is written from the first event on and closed on every way out (stop, lost
+runtime, error): it is complete up to the moment the session ended. Its header's profile is
+the runtime's interaction profile (the right hand's, else the left's), which the runtime
+reports shortly after the session is focused: events are held back (at most
+`profile_timeout` seconds) until it is known.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import logging
+import math
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from squidgets3d.engine import EditRecord, Session
+from squidgets3d.errors import InputError
+from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample
+from vr.coordinates import StagePlacement
+from vr.errors import RecordingError, RuntimeLost, VRError
+from vr.openxr_input import OpenXRInput
+from vr.recording import RecordingHeader, RecordingWriter
+
+logger = logging.getLogger(__name__)
+
+DEFAULT_SESSION_DIR = Path("out") / "sessions"
+UNKNOWN_PROFILE = "/interaction_profiles/unknown"
+"""Header profile when the runtime never reported one (no controller connected)."""
+
+Event = ControllerSample | HeadSample
+
+
+def default_recording_path(scene_name: str, folder: Path = DEFAULT_SESSION_DIR) -> Path:
+    """`out/sessions/<scene>-<UTC date>T<time>.jsonl`, a fresh name for a live session."""
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%dT%H%M%S.%fZ")
+    return folder / f"{scene_name}-{stamp}.jsonl"
+
+
+def percentiles(values: Sequence[float], qs: Sequence[float] = (50, 95, 99)) -> list[float]:
+    """The `qs` percentiles of `values`; nan each when there are none."""
+    if not values:
+        return [math.nan for _ in qs]
+    return [float(v) for v in np.percentile(np.asarray(values, dtype=float), qs)]
+
+
+@dataclass
+class LiveSummary:
+    """What a live session did.
+
+    frame_times [s]: wall time of every headset frame; drag_latencies [s]: from the start of
+    the poll that read a controller sample to the engine having applied it, for samples that
+    updated a drag; lost_reason: set when the runtime went away.
+    """
+
+    recording: Path
+    profile: str = UNKNOWN_PROFILE
+    runtime: str = ""
+    polls: int = 0
+    events: int = 0
+    records: list[EditRecord] = field(default_factory=list)
+    frames: int = 0
+    rendered: int = 0
+    frame_times: list[float] = field(default_factory=list)
+    overlays_per_frame: list[int] = field(default_factory=list)
+    drag_latencies: list[float] = field(default_factory=list)
+    feed_times: list[float] = field(default_factory=list)
+    final_qpos: np.ndarray | None = None
+    lost_reason: str | None = None
+    error: str | None = None
+
+    def to_json(self) -> dict[str, object]:
+        """A JSON-ready summary (records as kind/curve/time; times in seconds)."""
+        f50, f95, f99 = percentiles(self.frame_times)
+        d50, d95, d99 = percentiles(self.drag_latencies)
+        return {
+            "recording": str(self.recording),
+            "profile": self.profile,
+            "runtime": self.runtime,
+            "polls": self.polls,
+            "events": self.events,
+            "records": [
+                {
+                    "time": r.time,
+                    "kind": r.kind,
+                    "workflow": r.workflow,
+                    "curve": r.curve,
+                    "violations": [] if r.solve is None else [list(v) for v in r.solve.violations],
+                }
+                for r in self.records
+            ],
+            "frames": self.frames,
+            "rendered": self.rendered,
+            "frame_time_p50": f50,
+            "frame_time_p95": f95,
+            "frame_time_p99": f99,
+            "overlays_per_frame": self.overlays_per_frame,
+            "drag_updates": len(self.drag_latencies),
+            "drag_latency_p50": d50,
+            "drag_latency_p95": d95,
+            "drag_latency_p99": d99,
+            "final_qpos": None if self.final_qpos is None else self.final_qpos.tolist(),
+            "lost_reason": self.lost_reason,
+            "error": self.error,
+        }
+
+
+class LiveFeed:
+    """Rebases, records and feeds live samples; the one path from OpenXR to the engine.
+
+    `open(profile, meta)` creates the recording; `handle(samples, polled_at)` writes each
+    sample and feeds the same object to the session, under `lock`.
+    """
+
+    def __init__(
+        self,
+        session: Session,
+        scene_name: str,
+        recording: Path,
+        *,
+        device: str = "OpenXR",
+        workflow: str | None = None,
+    ) -> None:
+        if workflow is not None and workflow not in WORKFLOWS:
+            raise InputError(f"unknown workflow {workflow!r}; known: {', '.join(WORKFLOWS)}")
+        self.workflow = workflow
+        self.session = session
+        self.scene_name = scene_name
+        self.recording = recording
+        self.device = device
+        self.lock = threading.Lock()
+        self.writer: RecordingWriter | None = None
+        self.t0: float | None = None
+        self.events = 0
+        self.drag_latencies: list[float] = []
+        self.feed_times: list[float] = []
+        self.records: list[EditRecord] = []
+        self.listeners: list[Callable[[Event], None]] = []
+
+    def open(self, profile: str, meta: dict[str, object]) -> None:
+        self.recording.parent.mkdir(parents=True, exist_ok=True)
+        header = RecordingHeader(
+            scene=self.scene_name, profile=profile, device=self.device, meta=meta
+        )
+        self.writer = RecordingWriter(self.recording, header)
+        logger.info("recording the live session to %s", self.recording)
+
+    def handle(self, samples: Sequence[Event], polled_at: float) -> list[EditRecord]:
+        """Record and feed one poll's samples; returns the records they completed."""
+        if self.writer is None:
+            raise VRError("LiveFeed.handle before open()")
+        out: list[EditRecord] = []
+        for raw in samples:
+            if self.t0 is None:
+                self.t0 = raw.time
+                if self.workflow is not None:
+                    self._write_and_feed(ActionEvent(0.0, "set_workflow", self.workflow))  # type: ignore[arg-type]
+            event = dataclasses.replace(raw, time=raw.time - self.t0)
+            self.writer.write(event)
+            self.events += 1
+            with self.lock:
+                start = time.perf_counter()
+                records = self.session.feed(event)
+                done = time.perf_counter()
+                dragging = self.session.feedback.dragging
+                for listener in self.listeners:
+                    listener(event)
+            self.feed_times.append(done - start)
+            if dragging and isinstance(event, ControllerSample) and event.squeeze > 0.4:
+                self.drag_latencies.append(done - polled_at)
+            out.extend(records)
+        self.records.extend(out)
+        for record in out:
+            logger.info("edit: %s %s", record.kind, record.curve)
+        return out
+
+    def _write_and_feed(self, event: ActionEvent) -> None:
+        assert self.writer is not None
+        self.writer.write(event)
+        self.events += 1
+        with self.lock:
+            self.records.extend(self.session.feed(event))
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+
+
+def _profile(reader: OpenXRInput) -> str | None:
+    for hand in ("right", "left"):
+        name = reader.interaction_profiles.get(hand)
+        if name and name.startswith("/interaction_profiles/"):
+            return name
+    return None
+
+
+class InputLoop:
+    """Polls `reader` at `rate_hz`, holds events back until the profile is known, then feeds
+    them through `feed`; stops on `stop`, after `max_polls`, or when the runtime is lost."""
+
+    def __init__(
+        self,
+        reader: OpenXRInput,
+        feed: LiveFeed,
+        *,
+        rate_hz: float,
+        meta: dict[str, object],
+        stop: threading.Event,
+        max_polls: int | None = None,
+        profile_timeout: float = 3.0,
+    ) -> None:
+        self.reader = reader
+        self.feed = feed
+        self.period = 1.0 / rate_hz
+        self.meta = meta
+        self.stop = stop
+        self.max_polls = max_polls
+        self.profile_timeout = profile_timeout
+        self.polls = 0
+        self.profile = UNKNOWN_PROFILE
+        self.lost_reason: str | None = None
+        self.error: BaseException | None = None
+
+    def run(self) -> None:
+        """The loop; never raises (an error is kept in `error`, a loss in `lost_reason`)."""
+        held: list[tuple[list[Event], float]] = []
+        started = time.monotonic()
+        next_poll = started
+        try:
+            while not self.stop.is_set() and (
+                self.max_polls is None or self.polls < self.max_polls
+            ):
+                polled_at = time.perf_counter()
+                try:
+                    samples = self.reader.poll()
+                except RuntimeLost as exc:
+                    self.lost_reason = str(exc)
+                    logger.warning("live input ended: %s", exc)
+                    break
+                self.polls += 1
+                if self.feed.writer is None:
+                    held.append((samples, polled_at))  # type: ignore[arg-type]
+                    profile = _profile(self.reader)
+                    if profile is not None or time.monotonic() - started > self.profile_timeout:
+                        self.profile = profile or UNKNOWN_PROFILE
+                        meta = dict(self.meta, profiles=dict(self.reader.interaction_profiles))
+                        self.feed.open(self.profile, meta)
+                        for batch, at in held:
+                            self.feed.handle(batch, at)
+                        held.clear()
+                else:
+                    self.feed.handle(samples, polled_at)  # type: ignore[arg-type]
+                next_poll += self.period
+                delay = next_poll - time.monotonic()
+                if delay > 0:
+                    self.stop.wait(delay)
+                else:
+                    next_poll = time.monotonic()
+        except BaseException as exc:  # kept for the caller's thread; the recording stays valid
+            self.error = exc
+            logger.debug("live input loop failed", exc_info=True)
+        finally:
+            if self.feed.writer is None:  # stopped before the profile came: still a recording
+                meta = dict(self.meta, profiles=dict(self.reader.interaction_profiles))
+                self.profile = _profile(self.reader) or UNKNOWN_PROFILE
+                try:
+                    self.feed.open(self.profile, meta)
+                    for batch, at in held:
+                        self.feed.handle(batch, at)
+                except BaseException as exc:
+                    self.error = self.error or exc
+
+
+def run_live(
+    scene: object,
+    scene_name: str,
+    *,
+    recording: Path | None = None,
+    placement: StagePlacement | None = None,
+    headless: bool = False,
+    frames: int | None = None,
+    rate_hz: float = 250.0,
+    max_eye_size: int = 512,
+    show_curves: bool = True,
+    stop: threading.Event | None = None,
+    session: Session | None = None,
+    workflow: str | None = None,
+    on_ready: Callable[[], None] | None = None,
+) -> LiveSummary:
+    """Run one live session on `scene` (a loaded `scenes.Scene`) until stopped.
+
+    recording: where to write it (default `default_recording_path`). frames: headset frames
+    to run (headless: input polls), None = until `stop` is set or the runtime goes away.
+    rate_hz: input polls per second. max_eye_size [px]: cap of the per-eye image size.
+    workflow: start in this workflow (recorded as a `set_workflow` action at t = 0).
+    Raises `RuntimeUnavailable` when there is no runtime (before anything is recorded).
+    """
+    placement = placement if placement is not None else StagePlacement()
+    recording = recording if recording is not None else default_recording_path(scene_name)
+    if Path(recording).exists():  # refused before the runtime is opened
+        raise RecordingError(f"{recording}: already exists; choose another --record file")
+    stop = stop if stop is not None else threading.Event()
+    session = session if session is not None else Session(scene)
+    feed = LiveFeed(session, scene_name, Path(recording), workflow=workflow)
+    summary = LiveSummary(recording=Path(recording))
+    meta: dict[str, object] = {
+        "source": "squidgets3d vr",
+        "stage": {
+            "x": placement.x,
+            "y": placement.y,
+            "z": placement.z,
+            "yaw_deg": math.degrees(placement.yaw),
+            "scale": placement.scale,
+        },
+        "headset_view": not headless,
+    }
+    try:
+        if headless:
+            _run_headless(feed, summary, placement, meta, stop, frames, rate_hz, on_ready)
+        else:
+            from vr._live_headset import run_with_headset
+
+            run_with_headset(
+                scene,
+                feed,
+                summary,
+                placement,
+                meta,
+                stop,
+                frames=frames,
+                rate_hz=rate_hz,
+                max_eye_size=max_eye_size,
+                show_curves=show_curves,
+                on_ready=on_ready,
+            )
+    finally:
+        feed.close()
+        summary.events = feed.events
+        summary.records = list(feed.records)
+        summary.drag_latencies = list(feed.drag_latencies)
+        summary.feed_times = list(feed.feed_times)
+        with feed.lock:
+            summary.final_qpos = np.array(session.data.qpos)
+    return summary
+
+
+def _run_headless(
+    feed: LiveFeed,
+    summary: LiveSummary,
+    placement: StagePlacement,
+    meta: dict[str, object],
+    stop: threading.Event,
+    frames: int | None,
+    rate_hz: float,
+    on_ready: Callable[[], None] | None,
+) -> None:
+    with OpenXRInput(placement) as reader:
+        summary.runtime = feed.device = reader.runtime_name
+        meta["runtime"] = reader.runtime_name
+        loop = InputLoop(reader, feed, rate_hz=rate_hz, meta=meta, stop=stop, max_polls=frames)
+        if on_ready is not None:
+            on_ready()
+        loop.run()
+        summary.polls, summary.profile = loop.polls, loop.profile
+        summary.lost_reason = loop.lost_reason or reader.lost_reason
+        if loop.error is not None:
+            raise loop.error
+
+
+def render_qpos(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray) -> None:
+    """Put `qpos` into a render-only `data` and compute what drawing it needs."""
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
