@@ -58,8 +58,9 @@ class _Point:
     e: np.ndarray  # (3k,) sqrt(w) (p - t)
     jf: np.ndarray  # (3k, a)
     pull: np.ndarray  # (a,) d(q0, q)
-    a: np.ndarray  # (me, a) independent equality rows (reduced by SVD)
+    a: np.ndarray  # (me, a) independent equality rows (reduced by SVD), orthonormal
     b: np.ndarray  # (me,) their right-hand side: a dq = b removes the residual
+    reducer: np.ndarray  # (me, m): a = reducer @ A, b = -reducer @ r
     r: np.ndarray  # (m,) all equality residuals [m or rad]
     correctable: float  # largest residual the free dofs can remove (its part in range(A))
     g: np.ndarray  # (mi, a)
@@ -77,8 +78,9 @@ class _Point:
         return float(max(0.0, -float(self.h.min()))) if self.h.size else 0.0
 
 
-def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """Independent rows for `r + a dq = 0`: (a' (k, n) orthonormal, b' (k,), correctable).
+def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """Independent rows for `r + a dq = 0`: (a' (k, n) orthonormal, b' (k,), correctable,
+    the reducer T (k, m) with a' = T a and b' = -T r).
 
     Directions the free dofs barely move (singular values below RANK_RTOL of the largest)
     are dropped: two grips on a rigid handle held by arms that may not move give nearly
@@ -86,15 +88,15 @@ def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
     """
     n = a.shape[1]
     if a.shape[0] == 0:
-        return np.zeros((0, n)), np.zeros(0), 0.0
+        return np.zeros((0, n)), np.zeros(0), 0.0, np.zeros((0, 0))
     # a a' = U S^2 U' (eigh of the small Gram matrix is much cheaper than an SVD of a)
     s2, u = np.linalg.eigh(a @ a.T)
     keep = s2 > max(RANK_RTOL**2 * float(s2[-1]), 1e-24)
     uk = u[:, keep]
-    sv = np.sqrt(s2[keep])
+    reducer = uk.T / np.sqrt(s2[keep])[:, None]
     ur = uk.T @ r
     correctable = float(np.max(np.abs(uk @ ur))) if ur.size else 0.0
-    return (uk.T @ a) / sv[:, None], -ur / sv, correctable
+    return reducer @ a, -(reducer @ r), correctable, reducer
 
 
 class Linearizer:
@@ -107,7 +109,18 @@ class Linearizer:
         self.local = curve.local_points[problem.point_index]
         self.sqrt_w = np.sqrt(problem.weights)
         self.equalities = [c for c in problem.active if isinstance(c, EqualityConstraint)]
-        self.inequalities = [c for c in problem.active if isinstance(c, InequalityConstraint)]
+        active_limits = [c for c in problem.active if isinstance(c, JointLimits)]
+        self.inequalities = [
+            c
+            for c in problem.active
+            if isinstance(c, InequalityConstraint) and not isinstance(c, JointLimits)
+        ]
+        # Joint-limit rows are constant: only those of the free dofs, restricted to them.
+        self._limit_rows = []
+        for c in active_limits:
+            jac = c.compute_margin_jacobian(self.ws)[:, self.dofs]
+            rows = np.flatnonzero(np.any(jac != 0.0, axis=1))
+            self._limit_rows.append((c, rows, -jac[rows]))
         self._jac = np.zeros((3, self.ws.nv))
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
 
@@ -132,6 +145,11 @@ class Linearizer:
             a_rows.append(rows.jacobian[:, dofs])
             r_rows.append(rows.residual)
             penalty += float(np.maximum(np.abs(rows.residual) - CORRECTION_TOL, 0.0).sum())
+        for c, index, g_limit in self._limit_rows:
+            margin = c.compute_margin(ws)[index]
+            g_rows.append(g_limit)
+            h_rows.append(margin)
+            penalty += float(np.maximum(-margin, 0.0).sum())
         for c in self.inequalities:
             rows = c.compute_qp_inequalities(ws)
             g_rows.append(rows.G[:, dofs])
@@ -142,7 +160,7 @@ class Linearizer:
         g = np.concatenate(g_rows) if g_rows else np.zeros((0, dofs.size))
         h = np.concatenate(h_rows) if h_rows else np.zeros(0)
         # Rows the free dofs cannot change are dropped; so are inequalities out of reach.
-        a_red, b_red, correctable = _reduce(a, r)
+        a_red, b_red, correctable, reducer = _reduce(a, r)
         if g.shape[0]:
             reach = np.abs(g).sum(axis=1)
             keep = (reach > 0.0) & (h < reach * radius_max * 2.0)
@@ -157,6 +175,7 @@ class Linearizer:
             pull,
             a_red,
             b_red,
+            reducer,
             r,
             correctable,
             g,
@@ -164,6 +183,24 @@ class Linearizer:
             penalty,
             merit,
         )
+
+    def residuals(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        """Equality residuals (m,) and rows (m, a) at q, and the worst inequality
+        violation beyond the joint limits (which `integrate` clips): kinematics and
+        constraint rows only, no point Jacobians."""
+        ws, dofs = self.ws, self.dofs
+        ws.update(q)
+        rows = [c.compute_equality(ws) for c in self.equalities]
+        worst = 0.0
+        for c in self.inequalities:
+            margin = c.compute_margin(ws)
+            if margin.size:
+                worst = max(worst, -float(margin.min()))
+        if not rows:
+            return np.zeros(0), np.zeros((0, dofs.size)), worst
+        r = np.concatenate([x.residual for x in rows])
+        a = np.concatenate([x.jacobian for x in rows])[:, dofs]
+        return r, a, worst
 
     def retarget(self, pt: _Point) -> _Point:
         """The same pose against the problem's current targets (no kinematics redone)."""
@@ -198,10 +235,37 @@ class Linearizer:
         return out
 
 
-def _correct(lin: Linearizer, pt: _Point, radius: float) -> _Point:
-    """Second-order correction: project a trial point back onto the linearised constraints
-    (the step's own equality rows are only first-order exact), so the merit judges the step
-    and not its curvature error (the Maratos effect)."""
+def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
+    """Second-order correction of the trial pose q: the step's equality rows are only
+    first-order exact, so the trial is moved back onto the equalities by minimum-norm
+    steps `a' b'` (a' the orthonormal reduced rows at the trial), so the merit judges the
+    step and not its curvature error (the Maratos effect). Each correction costs the
+    kinematics and the constraint rows only; the corrected pose is linearised once. If an
+    inequality other than a joint limit (clipped) is violated, or a clipped joint limit
+    kept the equalities from closing, the correction continues with projection QPs
+    (which keep every inequality row)."""
+    for _ in range(CORRECTION_ITERS):
+        r, a, worst = lin.residuals(q)
+        if worst > 1e-9:
+            return _correct_qp(lin, lin.at(q), radius)
+        if r.size == 0 or float(np.max(np.abs(r))) <= CORRECTION_TOL:
+            break
+        a_red, b_red, correctable, _ = _reduce(a, r)
+        if correctable <= CORRECTION_TOL:
+            break
+        dq = a_red.T @ b_red
+        step = float(np.max(np.abs(dq)))
+        if step > radius:
+            dq *= radius / step
+        q = lin.integrate(q, dq)
+    pt = lin.at(q)
+    if pt.inequality_violation > 1e-9 or pt.equality_residual > CORRECTION_TOL:
+        pt = _correct_qp(lin, pt, radius)  # blocked by a limit, or an inequality violated
+    return pt
+
+
+def _correct_qp(lin: Linearizer, pt: _Point, radius: float) -> _Point:
+    """Correction by projection QPs at the trial itself (inequalities violated)."""
     for _ in range(CORRECTION_ITERS):
         if pt.equality_residual <= CORRECTION_TOL and pt.inequality_violation <= 1e-9:
             break
@@ -319,7 +383,7 @@ def iterate(
             status = "qp_failed"
             logger.debug("curve fit: QP failed at iteration %d", iterations)
             break
-        new = _correct(lin, lin.at(lin.integrate(pt.q, dq)), radius)
+        new = _correct(lin, lin.integrate(pt.q, dq), radius)
         step = float(np.max(np.abs(dq))) if dq.size else 0.0
         accepted = new.merit < pt.merit
         trace.append(

@@ -1,10 +1,12 @@
-"""One constrained Gauss-Newton step as a small QP, solved by daqp through qpsolvers.
+"""One constrained Gauss-Newton step as a small QP, solved by daqp (called directly).
 
     minimise    1/2 dq' H dq + c' dq
     subject to  A dq = b,  G dq <= h,  -radius <= dq <= radius
 
-The caller passes independent equality rows (see `_gauss_newton._reduce`). If the QP is
-infeasible (linearised equalities out of reach of the trust box, or inequalities that
+The caller passes independent equality rows (see `_gauss_newton._reduce`). The box is given
+to daqp as simple bounds, the equalities as immutable active rows (sense 5), so nothing is
+converted per call (qpsolvers' dense conversion cost as much as the solve itself). If the
+QP is infeasible (linearised equalities out of reach of the trust box, or inequalities that
 cannot all be restored in one step), the step is retried with the equalities as a heavy
 penalty and violated inequalities only kept from worsening, which is always feasible at
 dq = 0.
@@ -15,32 +17,44 @@ from __future__ import annotations
 import logging
 from typing import Literal
 
+import daqp
 import numpy as np
-import qpsolvers
 
 logger = logging.getLogger(__name__)
 
-SOLVER = "daqp"
 SOFT_EQUALITY_WEIGHT = 1e4
 QPStatus = Literal["ok", "soft", "failed"]
+_INEQUALITY, _EQUALITY = 0, 5  # daqp constraint senses
+_INFINITY = 1e30
 
 
 def _solve(
     h_mat: np.ndarray,
     c: np.ndarray,
-    g: np.ndarray | None,
-    h: np.ndarray | None,
-    a: np.ndarray | None,
-    b: np.ndarray | None,
-    lb: np.ndarray,
-    ub: np.ndarray,
+    g: np.ndarray,
+    h: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    radius: float,
 ) -> np.ndarray | None:
+    """daqp on `G dq <= h`, `A dq = b`, |dq|_inf <= radius; None when it finds no solution."""
+    n, mi, me = c.shape[0], g.shape[0], a.shape[0]
+    rows = np.empty((mi + me, n))
+    rows[:mi] = g
+    rows[mi:] = a
+    upper = np.empty(n + mi + me)
+    lower = np.empty(n + mi + me)
+    upper[:n], lower[:n] = radius, -radius
+    upper[n : n + mi], lower[n : n + mi] = h, -_INFINITY
+    upper[n + mi :] = lower[n + mi :] = b
+    sense = np.zeros(n + mi + me, dtype=np.int32)
+    sense[n + mi :] = _EQUALITY
     try:
-        x = qpsolvers.solve_qp(h_mat, c, g, h, a, b, lb, ub, solver=SOLVER)
-    except Exception as exc:  # qpsolvers/daqp raise assorted errors on degenerate input
+        x, _, exitflag, _ = daqp.solve(h_mat, c, rows, upper, lower, sense)
+    except Exception as exc:  # daqp raises assorted errors on degenerate input
         logger.debug("QP solver error: %s", exc)
         return None
-    if x is None or not np.all(np.isfinite(x)):
+    if exitflag <= 0 or not np.all(np.isfinite(x)):
         return None
     return np.asarray(x, dtype=float)
 
@@ -58,19 +72,13 @@ def solve_step(
 
     h_mat: (n, n) positive definite; c: (n,); a: (me, n), b: (me,); g: (mi, n), h: (mi,).
     """
-    n = c.shape[0]
-    lb, ub = np.full(n, -radius), np.full(n, radius)
-    gg = g if g.shape[0] else None
-    hh = h if g.shape[0] else None
-    aa = a if a.shape[0] else None
-    bb = b if a.shape[0] else None
-    x = _solve(h_mat, c, gg, hh, aa, bb, lb, ub)
+    x = _solve(h_mat, c, g, h, a, b, radius)
     if x is not None:
         return x, "ok"
     h_soft = h_mat + SOFT_EQUALITY_WEIGHT * (a.T @ a)
     c_soft = c - SOFT_EQUALITY_WEIGHT * (a.T @ b)
-    h_relaxed = np.maximum(h, 0.0) if hh is not None else None
-    x = _solve(h_soft, c_soft, gg, h_relaxed, None, None, lb, ub)
+    empty = np.zeros((0, c.shape[0]))
+    x = _solve(h_soft, c_soft, g, np.maximum(h, 0.0), empty, np.zeros(0), radius)
     if x is not None:
         return x, "soft"
     return None, "failed"
