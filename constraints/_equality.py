@@ -96,10 +96,10 @@ class MjcfEquality(EqualityConstraint):
         }
 
     def _rows(self, ws: Workspace) -> np.ndarray:
-        """Indices of this constraint's rows among the workspace's `efc` rows."""
+        """Indices of this constraint's rows among the workspace's `efc` rows (MuJoCo puts
+        the `ne` equality rows first)."""
         d = ws.data
-        rows = np.flatnonzero(d.efc_type == _EQUALITY)
-        return rows[self._mine[d.efc_id[rows]]]
+        return np.flatnonzero(self._mine[d.efc_id[: d.ne]])
 
     def compute_error(self, ws: Workspace) -> np.ndarray:
         return ws.data.efc_pos[self._rows(ws)]

@@ -8,6 +8,7 @@ what a lock holds): a `BoundConstraints`.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -272,6 +273,36 @@ _BUILDERS: Mapping[str, Callable[[_Build, ConstraintSpec], PlausibilityConstrain
 }
 
 
+# Constraints that do not depend on the reference pose, and what the carried bodies are,
+# are built once per model and shared (they are immutable): binding a set at a new pose
+# then only builds the pose-dependent ones.
+_SHARED_TYPES = frozenset({"joint_limits", "equality"})
+_SHARED: weakref.WeakKeyDictionary[mujoco.MjModel, dict[Any, Any]]
+_SHARED = weakref.WeakKeyDictionary()
+
+
+def _shared_key(spec: ConstraintSpec) -> tuple[Any, ...]:
+    params = tuple(
+        (k, tuple(v) if isinstance(v, list | tuple) else v) for k, v in sorted(spec.params.items())
+    )
+    return (spec.type, spec.name, params)
+
+
+def _carried(
+    model: mujoco.MjModel, held: list[int], character_root: int, cache: dict[Any, Any]
+) -> tuple[list[int], list[int]]:
+    key = ("carried", tuple(held), character_root)
+    out = cache.get(key)
+    if out is None:
+        carried = carried_free_dofs(model, held, character_root)
+        carried_bodies = sorted(
+            {b for eq in held for b in equality_bodies(model, eq) if b > 0}
+            - {int(b) for b in np.flatnonzero(model.body_rootid == character_root)}
+        )
+        out = cache[key] = (carried, carried_bodies)
+    return out
+
+
 def build_constraints(
     scene: Scene,
     specs: Iterable[ConstraintSpec],
@@ -300,11 +331,8 @@ def build_constraints(
             if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, n) >= 0
         }
     )
-    carried = carried_free_dofs(model, held, scene.character_root)
-    carried_bodies = sorted(
-        {b for eq in held for b in equality_bodies(model, eq) if b > 0}
-        - {int(b) for b in np.flatnonzero(model.body_rootid == scene.character_root)}
-    )
+    shared = _SHARED.setdefault(model, {})
+    carried, carried_bodies = _carried(model, held, scene.character_root, shared)
     ctx = _Build(model, ws, reference, scene.character_root, context, tuple(carried_bodies))
     built = []
     names: set[str] = set()
@@ -312,8 +340,14 @@ def build_constraints(
         if spec.name in names:
             raise ConstraintValueError(f"constraint {spec.name!r} given twice")
         names.add(spec.name)
+        key = _shared_key(spec) if spec.type in _SHARED_TYPES else None
+        if key is not None and key in shared:
+            built.append(shared[key])
+            continue
         try:
             built.append(_BUILDERS[spec.type](ctx, spec))
+            if key is not None:
+                shared[key] = built[-1]
         except TypeError as exc:  # malformed params caught by the constructors' signatures
             raise ConstraintValueError(f"constraint {spec.name!r} ({spec.type}): {exc}") from exc
     return BoundConstraints(ws, tuple(built), reference, tuple(carried))

@@ -121,7 +121,8 @@ class Linearizer:
             jac = c.compute_margin_jacobian(self.ws)[:, self.dofs]
             rows = np.flatnonzero(np.any(jac != 0.0, axis=1))
             self._limit_rows.append((c, rows, -jac[rows]))
-        self._jac = np.zeros((3, self.ws.nv))
+        self._jac = np.zeros((3 * len(self.bodies), self.ws.nv))  # mj_jac writes row blocks
+        self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
 
     def at(self, q: np.ndarray, radius_max: float = MAX_RADIUS) -> _Point:
@@ -131,11 +132,11 @@ class Linearizer:
         rot = d.xmat[self.bodies].reshape(-1, 3, 3)
         world = d.xpos[self.bodies] + np.einsum("kij,kj->ki", rot, self.local)
         diff = world - p.targets
-        distances = np.linalg.norm(diff, axis=1)
-        jf = np.empty((3 * len(self.bodies), dofs.size))
-        for i, body in enumerate(self.bodies):
-            mujoco.mj_jac(ws.model, d, self._jac, None, world[i], int(body))
-            jf[3 * i : 3 * i + 3] = self.sqrt_w[i] * self._jac[:, dofs]
+        distances = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        jac = self._jac
+        for i, body in enumerate(self.bodies.tolist()):
+            mujoco.mj_jac(ws.model, d, jac[3 * i : 3 * i + 3], None, world[i], body)
+        jf = jac[:, dofs] * self._row_weight
         e = (self.sqrt_w[:, None] * diff).reshape(-1)
         pull = ws.difference(p.reference, q)[dofs]
         a_rows, r_rows, g_rows, h_rows = [], [], [], []
@@ -237,8 +238,8 @@ class Linearizer:
 
 def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
     """Second-order correction of the trial pose q: the step's equality rows are only
-    first-order exact, so the trial is moved back onto the equalities by minimum-norm
-    steps `a' b'` (a' the orthonormal reduced rows at the trial), so the merit judges the
+    first-order exact, so the trial is moved back onto the equalities by (regularised)
+    minimum-norm steps on the constraint rows at the trial, so the merit judges the
     step and not its curvature error (the Maratos effect). Each correction costs the
     kinematics and the constraint rows only; the corrected pose is linearised once. If an
     inequality other than a joint limit (clipped) is violated, or a clipped joint limit
@@ -250,10 +251,11 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
             return _correct_qp(lin, lin.at(q), radius)
         if r.size == 0 or float(np.max(np.abs(r))) <= CORRECTION_TOL:
             break
-        a_red, b_red, correctable, _ = _reduce(a, r)
-        if correctable <= CORRECTION_TOL:
-            break
-        dq = a_red.T @ b_red
+        # minimum-norm step, regularised like `_reduce`'s rank cut (nearly dependent rows
+        # must not demand huge steps); cheaper than the eigendecomposition
+        gram = a @ a.T
+        gram.flat[:: gram.shape[0] + 1] += RANK_RTOL**2 * float(np.trace(gram)) + 1e-24
+        dq = a.T @ np.linalg.solve(gram, -r)
         step = float(np.max(np.abs(dq)))
         if step > radius:
             dq *= radius / step
@@ -277,9 +279,19 @@ def _correct_qp(lin: Linearizer, pt: _Point, radius: float) -> _Point:
 
 
 def _project(lin: Linearizer, pt: _Point) -> _Point:
+    """Onto the constraints: minimum-norm steps `a' b'` on the equalities while no
+    inequality is violated and they help, else projection QPs (which keep them)."""
     for _ in range(PROJECTION_ITERS):
         if pt.equality_residual <= PROJECTION_TOL and pt.inequality_violation <= 1e-9:
             break
+        if pt.inequality_violation <= 1e-9 and pt.a.shape[0]:
+            trial = lin.at(lin.integrate(pt.q, pt.a.T @ pt.b))
+            if (
+                trial.inequality_violation <= 1e-9
+                and trial.equality_residual < pt.equality_residual
+            ):
+                pt = trial
+                continue
         dq = lin.projection_step(pt, MAX_RADIUS)
         if dq is None:
             break

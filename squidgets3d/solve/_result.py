@@ -20,10 +20,10 @@ class FitError:
 
     @classmethod
     def of(cls, distances: np.ndarray) -> FitError:
-        d = np.asarray(distances, dtype=float)
+        d = np.asarray(distances, dtype=float).reshape(-1)
         if d.size == 0:
             return cls(0.0, 0.0)
-        return cls(float(np.sqrt(np.mean(d**2))), float(np.max(d)))
+        return cls(float(np.sqrt(d @ d / d.size)), float(d.max()))
 
 
 @dataclass(frozen=True)
