@@ -44,9 +44,11 @@ class LiveHeadsetView(HeadsetView):
         content: Callable[[], FrameContent],
         *,
         max_eye_size: int,
+        shadows: bool = False,
     ) -> None:
         super().__init__(model, data, placement, max_eye_size=max_eye_size)
         self.content = content
+        self.shadows = shadows
         self.on_profile_changed: Callable[[], None] | None = None
         self._frame_content: FrameContent | None = None
         self._scene_ready = False  # the MjvScene holds this frame's geoms and overlays
@@ -117,6 +119,14 @@ class LiveHeadsetView(HeadsetView):
             if content is not None:
                 for overlay in content.overlays:
                     _add_overlay(self._scene, overlay)
+            # Shadows, reflections and the skybox cost 10x the frame time in software GL and
+            # are far beyond a 90 Hz budget at headset resolutions: off unless asked for.
+            for flag in (
+                mujoco.mjtRndFlag.mjRND_SHADOW,
+                mujoco.mjtRndFlag.mjRND_REFLECTION,
+                mujoco.mjtRndFlag.mjRND_SKYBOX,
+            ):
+                self._scene.flags[flag] = int(self.shadows)
             self._scene_ready = True
         near = float(self.model.vis.map.znear * self.model.stat.extent)
         far = float(self.model.vis.map.zfar * self.model.stat.extent)
@@ -216,6 +226,7 @@ def run_with_headset(
     max_eye_size: int,
     show_curves: bool,
     on_ready: Callable[[], None] | None,
+    shadows: bool = False,
 ) -> None:
     """Frames on this thread, input on another, until stopped, `frames` done or lost."""
     model = scene.model  # type: ignore[attr-defined]
@@ -223,12 +234,25 @@ def run_with_headset(
     shadow = StrokeShadow(feed.session.hands)
     feed.listeners.append(shadow.feed)
     note = [""]
+    last: list[FrameContent] = []
 
     def content() -> FrameContent:
-        with feed.lock:
-            return snapshot(feed.session, shadow, show_curves=show_curves, frame_note=note[0])
+        # Never wait for the engine: while it is busy (a solve, new curves for a new eye) the
+        # frame shows the previous content, so frames keep coming at the runtime's rate.
+        if last and not feed.lock.acquire(blocking=False):
+            return last[0]
+        if not last:
+            feed.lock.acquire()
+        try:
+            made = snapshot(feed.session, shadow, show_curves=show_curves, frame_note=note[0])
+        finally:
+            feed.lock.release()
+        last[:] = [made]
+        return made
 
-    view = LiveHeadsetView(model, render_data, placement, content, max_eye_size=max_eye_size)
+    view = LiveHeadsetView(
+        model, render_data, placement, content, max_eye_size=max_eye_size, shadows=shadows
+    )
     with view:
         reader = SharedInput(view, placement)
         reader.open()

@@ -94,6 +94,7 @@ class LiveSummary:
         """A JSON-ready summary (records as kind/curve/time; times in seconds)."""
         f50, f95, f99 = percentiles(self.frame_times)
         d50, d95, d99 = percentiles(self.drag_latencies)
+        e50, e95, _ = percentiles(self.feed_times)
         return {
             "recording": str(self.recording),
             "profile": self.profile,
@@ -120,6 +121,9 @@ class LiveSummary:
             "drag_latency_p50": d50,
             "drag_latency_p95": d95,
             "drag_latency_p99": d99,
+            "feed_time_p50": e50,
+            "feed_time_p95": e95,
+            "feed_time_max": max(self.feed_times, default=math.nan),
             "final_qpos": None if self.final_qpos is None else self.final_qpos.tolist(),
             "lost_reason": self.lost_reason,
             "error": self.error,
@@ -303,6 +307,7 @@ def run_live(
     rate_hz: float = 250.0,
     max_eye_size: int = 512,
     show_curves: bool = True,
+    shadows: bool = False,
     stop: threading.Event | None = None,
     session: Session | None = None,
     workflow: str | None = None,
@@ -314,6 +319,7 @@ def run_live(
     to run (headless: input polls), None = until `stop` is set or the runtime goes away.
     rate_hz: input polls per second. max_eye_size [px]: cap of the per-eye image size.
     workflow: start in this workflow (recorded as a `set_workflow` action at t = 0).
+    shadows: render shadows, reflections and the skybox in the headset (off: frame budget).
     Raises `RuntimeUnavailable` when there is no runtime (before anything is recorded).
     """
     placement = placement if placement is not None else StagePlacement()
@@ -353,6 +359,7 @@ def run_live(
                 max_eye_size=max_eye_size,
                 show_curves=show_curves,
                 on_ready=on_ready,
+                shadows=shadows,
             )
     finally:
         feed.close()

@@ -62,6 +62,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         choices=("one_stroke", "select_manipulate", "select_drag"),
         help="start in this workflow (default one_stroke; the menu button cycles them)",
     )
+    p.add_argument(
+        "--shadows",
+        action="store_true",
+        help="render shadows, reflections and the skybox in the headset (slow without a GPU)",
+    )
     p.add_argument("--hide-curves", action="store_true", help="do not draw the scene's curves")
     p.add_argument(
         "--summary", type=Path, metavar="FILE", help="also write the session summary as JSON"
@@ -101,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
             max_eye_size=args.eye_size,
             show_curves=not args.hide_curves,
             workflow=args.workflow,
+            shadows=args.shadows,
             stop=stop,
             on_ready=lambda: print("squidgets3d vr: live (Ctrl-C to stop)", flush=True),
         )

@@ -17,7 +17,7 @@ import numpy as np
 from squidgets3d.events import Pose
 from vr.coordinates import StagePlacement, world_pose_to_openxr
 from vr.monado import MonadoService, start_python_in_runtime
-from vr.monado_remote import RemoteController, RemoteDriverClient, RemotePose
+from vr.monado_remote import RemoteController, RemoteDriverClient, RemoteHead, RemotePose
 
 # The user stands 1.6 m in front of the axe (world -y), facing it (world +y).
 STAGE = "0.45,-1.6,0,0"
@@ -119,11 +119,12 @@ def remote_controller(point: np.ndarray, *, trigger: float = 0.0, squeeze: float
 
 
 def put_head(remote: RemoteDriverClient) -> None:
-    """The HMD at `HEAD_WORLD`, tracked."""
+    """The HMD at `HEAD_WORLD`, tracked, with valid (identity) eye views: the views in the
+    records the service sends on connect are zero, which `xrLocateViews` refuses."""
     from dataclasses import replace
 
     head_xr, _ = world_pose_to_openxr(Pose(position=HEAD_WORLD), PLACEMENT)
-    head = replace(remote.state.head, center=RemotePose(position=tuple(head_xr)), active=True)
+    head = RemoteHead(center=RemotePose(position=tuple(head_xr)), active=True)
     remote.send(replace(remote.state, head=head))
 
 
