@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
+from scipy.linalg import lapack
 
 from constraints import EqualityConstraint, InequalityConstraint, JointLimits
 from squidgets3d.solve._problem import CurveFitProblem
@@ -44,6 +45,7 @@ CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalise
 PROJECTION_ITERS = 10
 CORRECTION_ITERS = 2
 RANK_RTOL = 1e-4
+CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows to RANK_RTOL
 STALL_RTOL = 1e-4  # an accepted step lowering the merit by less than this (relative) ends it
 MIN_STEP = 1e-5  # [rad or m] steps (or trust boxes) below this end the iterations
 
@@ -89,8 +91,18 @@ def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
     n = a.shape[1]
     if a.shape[0] == 0:
         return np.zeros((0, n)), np.zeros(0), 0.0, np.zeros((0, 0))
+    gram = a @ a.T
+    # Well conditioned (the usual case): a a' = L L', rows L^-1 a, all of them kept. The
+    # LAPACK calls are a few microseconds; numpy's eigh costs several times that.
+    chol, info = lapack.dpotrf(gram, lower=1, clean=1)
+    if info == 0:
+        rcond, info = lapack.dpocon(chol, float(np.abs(gram).sum(axis=0).max()), uplo="L")
+        if info == 0 and rcond >= CHOLESKY_RCOND:
+            reducer, info = lapack.dtrtri(chol, lower=1)
+            if info == 0:
+                return reducer @ a, -(reducer @ r), float(np.max(np.abs(r))), reducer
     # a a' = U S^2 U' (eigh of the small Gram matrix is much cheaper than an SVD of a)
-    s2, u = np.linalg.eigh(a @ a.T)
+    s2, u = np.linalg.eigh(gram)
     keep = s2 > max(RANK_RTOL**2 * float(s2[-1]), 1e-24)
     uk = u[:, keep]
     reducer = uk.T / np.sqrt(s2[keep])[:, None]
@@ -125,9 +137,11 @@ class Linearizer:
         self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
 
-    def at(self, q: np.ndarray, radius_max: float = MAX_RADIUS) -> _Point:
+    def at(self, q: np.ndarray, radius_max: float = MAX_RADIUS, *, updated: bool = False) -> _Point:
+        """Everything at pose q (nq,); `updated`: the workspace is already at q."""
         ws, dofs, p = self.ws, self.dofs, self.p
-        ws.update(q)
+        if not updated:
+            ws.update(q)
         d = ws.data
         rot = d.xmat[self.bodies].reshape(-1, 3, 3)
         world = d.xpos[self.bodies] + np.einsum("kij,kj->ki", rot, self.local)
@@ -239,20 +253,22 @@ class Linearizer:
 def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
     """Second-order correction of the trial pose q: the step's equality rows are only
     first-order exact, so the trial is moved back onto the equalities by (regularised)
-    minimum-norm steps on the constraint rows at the trial, so the merit judges the
-    step and not its curvature error (the Maratos effect). Each correction costs the
-    kinematics and the constraint rows only; the corrected pose is linearised once. If an
-    inequality other than a joint limit (clipped) is violated, or a clipped joint limit
-    kept the equalities from closing, the correction continues with projection QPs
-    (which keep every inequality row)."""
+    minimum-norm steps on the constraint rows at the trial (at most CORRECTION_ITERS),
+    so the merit judges the step and not its curvature error (the Maratos effect). Each
+    costs the kinematics and the constraint rows only; the corrected pose is then
+    linearised once. If an inequality other than a joint limit (clipped) is violated, or
+    the steps did not close the equalities (a clipped joint limit), the correction
+    continues with projection QPs (which keep every inequality row)."""
+    updated = False  # whether the workspace is at q
     for _ in range(CORRECTION_ITERS):
         r, a, worst = lin.residuals(q)
+        updated = True
         if worst > 1e-9:
-            return _correct_qp(lin, lin.at(q), radius)
+            return _correct_qp(lin, lin.at(q, updated=True), radius)
         if r.size == 0 or float(np.max(np.abs(r))) <= CORRECTION_TOL:
             break
         # minimum-norm step, regularised like `_reduce`'s rank cut (nearly dependent rows
-        # must not demand huge steps); cheaper than the eigendecomposition
+        # must not demand huge steps)
         gram = a @ a.T
         gram.flat[:: gram.shape[0] + 1] += RANK_RTOL**2 * float(np.trace(gram)) + 1e-24
         dq = a.T @ np.linalg.solve(gram, -r)
@@ -260,7 +276,8 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
         if step > radius:
             dq *= radius / step
         q = lin.integrate(q, dq)
-    pt = lin.at(q)
+        updated = False
+    pt = lin.at(q, updated=updated)
     if pt.inequality_violation > 1e-9 or pt.equality_residual > CORRECTION_TOL:
         pt = _correct_qp(lin, pt, radius)  # blocked by a limit, or an inequality violated
     return pt
