@@ -339,12 +339,18 @@ class Session:
     def _weights(self, preset: str) -> MatchWeights:
         return MatchWeights.preset(preset)  # type: ignore[arg-type]
 
-    def _match(self, points: np.ndarray, preset: str, **kw: object) -> list[CurveMatch]:
+    def _match(self, points: np.ndarray, preset: str, top_k: int) -> list[CurveMatch]:
+        """Best `top_k` matches of points (n, 3) [m] against every curve at the current pose."""
         self._ensure_curves(refresh=False)
         curves = self.curve_set.world_points_each(self.data)
         return match_curves(
-            points, curves, closed=self._closed, weights=self._weights(preset), eye=self._eye, **kw
-        )  # type: ignore[arg-type]
+            points,
+            curves,
+            closed=self._closed,
+            weights=self._weights(preset),
+            eye=self._eye,
+            top_k=top_k,
+        )
 
     def _live_match(self, points: np.ndarray) -> None:
         if points.shape[0] == 0:
@@ -355,8 +361,8 @@ class Session:
 
     # ---------------------------------------------------------------- strokes
     def _stroke(self, stroke: Stroke) -> list[EditRecord]:
-        if self._idle():
-            self._ensure_curves(refresh=True)
+        # the stroke was drawn over the curves shown while drawing: match those; a head that
+        # moved meanwhile updates them at its next sample
         sel = self._selection
         if self.workflow == "one_stroke":
             if sel is not None and sel.pending:

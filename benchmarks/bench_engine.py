@@ -1,0 +1,156 @@
+"""Benchmark the interaction engine on recordings: per drawing sample and per one-stroke edit.
+
+Replays bundled recordings (default: the demo, `scenes/axe_chopper/recordings/demo_chop.jsonl`)
+through a default `Session` and times every `feed` call (wall clock, `perf_counter`):
+
+* drawing sample: a controller sample taken while a stroke is in progress that does not end
+  it. Most only append the point; every 1/30 s of event time one also refreshes the live best
+  match (16-point subsample against every curve). Reported for all samples and for the
+  samples that ran a live match.
+* one-stroke edit: the sample that ends a stroke in the one_stroke workflow: match the
+  stroke (128 points) against every curve, vertex targets, the constrained solve to
+  convergence, the plausibility report (no simulated hold), the history entry.
+
+Peers, in the same run on the same inputs:
+
+* live match alone: `match_curves` of the same 16-point subsample against the same curves
+  (what the engine adds around the matcher is the difference);
+* edit with the unconstrained solve: the same recording through a Session whose editor is
+  `ConstrainedEditor(constraints="none")` (the same Gauss-Newton solve without grips, feet,
+  limits, clearance or balance);
+* matching alone: `match_curves` of the completed stroke (128 points), as the edit runs it.
+
+    python benchmarks/bench_engine.py [--repeat 3] [--recording NAME ...] [--all]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+import scenes
+from squidgets3d.engine import ConstrainedEditor, Session
+from squidgets3d.engine._session import _subsample
+from squidgets3d.events import ControllerSample
+from squidgets3d.matching import MatchWeights, match_curves
+from vr.recording import Recording, read_recording
+
+RECORDINGS = Path(__file__).resolve().parents[1] / "scenes" / "axe_chopper" / "recordings"
+
+
+def start_scene(rec: Recording) -> scenes.Scene:
+    scene = scenes.load(rec.header.scene)
+    keyframe = rec.header.meta.get("keyframe")
+    if isinstance(keyframe, str):
+        scene.reset(keyframe)
+    return scene
+
+
+def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
+    """One replay: feed times [ms] by category, plus the matcher-alone peers."""
+    session = Session(start_scene(rec), editor=editor)
+    out: dict[str, list[float]] = {
+        "sample": [],
+        "live": [],
+        "live_match_alone": [],
+        "edit": [],
+        "edit_match_alone": [],
+    }
+    for event in rec.events:
+        drawing = isinstance(event, ControllerSample) and any(
+            b.drawing for b in session._builders.values()
+        )
+        live_before = session._live_time
+        t0 = time.perf_counter()
+        records = session.feed(event)
+        ms = (time.perf_counter() - t0) * 1e3
+        if (
+            isinstance(event, ControllerSample)
+            and drawing
+            and not records
+            and any(b.drawing for b in session._builders.values())
+        ):
+            out["sample"].append(ms)
+            if session._live_time != live_before:
+                out["live"].append(ms)
+                points = session._builders[event.hand].current_points()
+                curves = session.curve_set.world_points_each(session.data)
+                preset = "one_stroke" if session.workflow == "one_stroke" else "select"
+                t0 = time.perf_counter()
+                match_curves(
+                    _subsample(points, session.live_points),
+                    curves,
+                    closed=session._closed,
+                    weights=MatchWeights.preset(preset),  # type: ignore[arg-type]
+                    eye=session._eye,
+                    top_k=1,
+                )
+                out["live_match_alone"].append((time.perf_counter() - t0) * 1e3)
+        for r in records:
+            if r.kind == "one_stroke" and r.stroke is not None:
+                out["edit"].append(ms)
+                # matching alone, at the pose the edit started from
+                session.data.qpos[:] = r.qpos_before
+                mujoco.mj_kinematics(session.model, session.data)
+                curves = session.curve_set.world_points_each(session.data)
+                t0 = time.perf_counter()
+                match_curves(
+                    _subsample(r.stroke.points, session.stroke_points),
+                    curves,
+                    closed=session._closed,
+                    weights=MatchWeights.preset("one_stroke"),
+                    eye=session._eye,
+                    top_k=1 + session.n_alternates,
+                )
+                out["edit_match_alone"].append((time.perf_counter() - t0) * 1e3)
+                session.data.qpos[:] = r.qpos_after  # back to the session's pose
+                mujoco.mj_forward(session.model, session.data)
+    return out
+
+
+def row(label: str, values: list[float]) -> str:
+    if not values:
+        return f"{label:<44} {'-':>8} {'-':>8} {'-':>8} {0:>6}"
+    p50, p95, p99 = np.percentile(values, [50, 95, 99])
+    return f"{label:<44} {p50:8.3f} {p95:8.3f} {p99:8.3f} {len(values):>6}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="replays of each recording")
+    parser.add_argument(
+        "--recording", nargs="*", default=["demo_chop"], help="bundled recording names"
+    )
+    parser.add_argument("--all", action="store_true", help="every bundled recording")
+    args = parser.parse_args()
+    names = sorted(p.stem for p in RECORDINGS.glob("*.jsonl")) if args.all else list(args.recording)
+    recs = [read_recording(RECORDINGS / f"{n}.jsonl") for n in names]
+    events = sum(len(r.events) for r in recs)
+    print(f"recordings: {', '.join(names)} ({events} events), {args.repeat} replays each")
+    total: dict[str, dict[str, list[float]]] = {}
+    for label, editor in (
+        ("constrained", ConstrainedEditor()),
+        ("unconstrained", ConstrainedEditor(constraints="none")),
+    ):
+        acc: dict[str, list[float]] = {}
+        for _ in range(args.repeat):
+            for rec in recs:
+                for k, v in run(rec, editor).items():
+                    acc.setdefault(k, []).extend(v)
+        total[label] = acc
+    c, u = total["constrained"], total["unconstrained"]
+    print(f"{'engine latency per feed() [ms]':<44} {'p50':>8} {'p95':>8} {'p99':>8} {'n':>6}")
+    print(row("drawing sample (all)", c["sample"]))
+    print(row("drawing sample with live best match", c["live"]))
+    print(row("  peer: live match_curves alone", c["live_match_alone"]))
+    print(row("one-stroke edit (constrained, default)", c["edit"]))
+    print(row("  peer: same edit, unconstrained solve", u["edit"]))
+    print(row("  peer: match_curves of the stroke alone", c["edit_match_alone"]))
+
+
+if __name__ == "__main__":
+    main()
