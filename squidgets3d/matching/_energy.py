@@ -23,6 +23,13 @@ from squidgets3d.polyline import closest_points_on_polyline, points_at_arc_lengt
 # Pull of the segments' rigid fits towards no rotation (share of the covariance): rotation the
 # segment's shape does not determine (a straight segment spinning about itself) costs nothing.
 _ROTATION_PRIOR = 0.05
+# A matched stroke sample's spatial distance is measured to the curve within this window of
+# where the correspondence puts it: share of the stroke's length plus a floor [m]. Mid-air
+# sizes err by ~16 % (so correspondences drift by up to ~20 % of the length towards the
+# ends); the window keeps drawing order (a sample may not claim a far turn of a helix or the
+# other side of a loop) without punishing size error. Insensitive between 10 and 40 %.
+_WINDOW_SHARE = 0.2
+_WINDOW_FLOOR = 0.02
 
 
 class CurveGeometry(NamedTuple):
@@ -111,10 +118,20 @@ def score_correspondence(
     inside = (s_k >= s_lo - tol) & (s_k <= s_hi + tol)
     dist = np.empty(s_k.shape[0])
     if np.any(inside):
-        # Matched samples: distance to the matched part of the curve (spatial proximity, the
-        # paper's most reliable cue in busy scenes), measured on the input polyline.
-        part = _matched_part(curve, view, float(anchors[0, 1]), float(anchors[-1, 1]))
-        _, _, dist[inside] = closest_points_on_polyline(part, stroke.spatial[inside] @ metric.T)
+        # Matched samples: distance to the matched part of the curve near where the
+        # correspondence puts them (spatial proximity in drawing order, the paper's most
+        # reliable cue in busy scenes).
+        u_k = np.interp(s_k[inside], anchors[:, 0], anchors[:, 1])
+        window = _WINDOW_SHARE * float(stroke.params[-1]) + _WINDOW_FLOOR
+        dist[inside] = _windowed_distances(
+            view,
+            stroke.spatial[inside] @ metric.T,
+            u_k,
+            window,
+            float(anchors[0, 1]),
+            float(anchors[-1, 1]),
+            metric,
+        )
     if not np.all(inside):
         _, _, d_out = closest_points_on_polyline(
             curve.metric_polyline, stroke.spatial[~inside] @ metric.T
@@ -131,24 +148,39 @@ def score_correspondence(
     return Scored(float(sum(terms.values())), terms, view, anchors, coverage)
 
 
-def _matched_part(curve: CurveGeometry, view: CurveView, u_lo: float, u_hi: float) -> np.ndarray:
-    """The input curve (mapped by the depth metric) between view parameters ``u_lo`` and
-    ``u_hi`` [m]: ``(p, 3)``, its own vertices inside plus the two end points."""
-    params, points = curve.params, curve.metric_polyline
-    if curve.closed and u_hi - u_lo >= params[-1] * (1.0 - 1e-9):
-        return points  # the whole loop
-    a, b = view.to_input(np.array([u_lo, u_hi]))
-    if view.sign < 0:
-        a, b = b, a
-    if not curve.closed or a <= b:
-        return _piece(points, params, float(a), float(b))
-    # A closed curve's part across its start point: two pieces.
-    return np.concatenate(
-        [_piece(points, params, float(a), float(params[-1])), _piece(points, params, 0.0, float(b))]
+def _windowed_distances(
+    view: CurveView,
+    probes: np.ndarray,
+    u: np.ndarray,
+    window: float,
+    u_lo: float,
+    u_hi: float,
+    metric: np.ndarray,
+) -> np.ndarray:
+    """Distances ``(k,)`` [m] (in the depth metric) of ``probes (k, 3)`` (already mapped) from
+    the view's segments within ``window`` [m] of their corresponding parameters ``u (k,)``
+    and inside the matched part ``[u_lo, u_hi]``. At least the distance to the whole curve,
+    so the pruning bound still holds."""
+    points = view.points @ metric.T
+    a = points[:-1]
+    ab = points[1:] - a
+    len2 = np.einsum("ij,ij->i", ab, ab)
+    rel = probes[:, None, :] - a[None, :, :]
+    t = np.divide(
+        np.einsum("kij,ij->ki", rel, ab),
+        len2,
+        out=np.zeros((u.shape[0], a.shape[0])),
+        where=len2 > 0,
     )
-
-
-def _piece(points: np.ndarray, params: np.ndarray, a: float, b: float) -> np.ndarray:
-    inner = (params > a) & (params < b)
-    ends = points_at_arc_length(points, np.array([a, b]), params=params)
-    return np.concatenate([ends[:1], points[inner], ends[1:]])
+    np.clip(t, 0.0, 1.0, out=t)
+    diff = rel - t[:, :, None] * ab[None, :, :]
+    d2 = np.einsum("kij,kij->ki", diff, diff)
+    seg_lo = np.maximum(view.params[:-1], u_lo)
+    seg_hi = np.minimum(view.params[1:], u_hi)
+    allowed = (seg_lo[None, :] <= np.minimum(u + window, u_hi)[:, None]) & (
+        seg_hi[None, :] >= np.maximum(u - window, u_lo)[:, None]
+    )
+    allowed &= (seg_hi >= seg_lo)[None, :]
+    # Rows with no segment allowed (a degenerate matched part) fall back to the whole view.
+    allowed |= ~allowed.any(axis=1, keepdims=True)
+    return np.sqrt(np.where(allowed, d2, np.inf).min(axis=1))

@@ -128,22 +128,25 @@ def _point_to_line_step(
     """One damped Gauss-Newton step of point-to-line ICP per target: ``(R, t)`` reducing the
     weighted squared distances of the points to the tangent lines at their closest points.
 
-    With ``N = I - t t^T`` (projection across the tangent) and ``X = [x]_x`` (``x`` about
-    the centroid), a point adds ``[[X N X^T, X N], [N X^T, N]]`` to the normal equations and
+    A point ``x`` (about the centroid) with tangent ``t`` has the Jacobian ``J = [-[x]_x, I]``
+    and the projection ``N = I - t t^T`` across the tangent, so it adds
+    ``J^T N J = J^T J - g g^T`` with ``g = [x × t, t]`` to the normal equations and
     ``[x × d, d]`` to the gradient, ``d`` its offset across the tangent.
     """
     centre = moved.mean(axis=1)
     x = moved - centre[:, None]
     offset = moved - closest
     across = offset - tangent * np.einsum("kij,kij->ki", offset, tangent)[..., None]
-    normal = np.eye(3) - tangent[..., :, None] * tangent[..., None, :]
-    skew = _skew(x)
-    skew_normal = skew @ normal
-    hessian = np.empty((moved.shape[0], 6, 6))
-    hessian[:, :3, :3] = np.einsum("kn,knij,knlj->kil", weights, skew_normal, skew)
-    hessian[:, :3, 3:] = np.einsum("kn,knij->kij", weights, skew_normal)
-    hessian[:, 3:, :3] = np.swapaxes(hessian[:, :3, 3:], 1, 2)
-    hessian[:, 3:, 3:] = np.einsum("kn,knij->kij", weights, normal)
+    wsum = weights.sum(axis=1)
+    first = np.einsum("kn,kni->ki", weights, x)
+    second = np.einsum("kn,kni,knj->kij", weights, x, x)
+    hessian = np.zeros((moved.shape[0], 6, 6))
+    hessian[:, :3, :3] = np.trace(second, axis1=1, axis2=2)[:, None, None] * np.eye(3) - second
+    hessian[:, :3, 3:] = _skew(first)
+    hessian[:, 3:, :3] = -hessian[:, :3, 3:]
+    hessian[:, 3:, 3:] = wsum[:, None, None] * np.eye(3)
+    g = np.concatenate([cross(x, tangent), tangent], axis=2)
+    hessian -= np.einsum("kn,kni,knj->kij", weights, g, g)
     gradient = np.concatenate(
         [
             np.einsum("kn,kni->ki", weights, cross(x, across)),

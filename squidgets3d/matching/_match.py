@@ -14,7 +14,13 @@ from squidgets3d.matching._click import match_click
 from squidgets3d.matching._corners import detect_corners
 from squidgets3d.matching._energy import CurveGeometry, Scored, sample_segments
 from squidgets3d.matching._icp import icp_many
-from squidgets3d.matching._prepare import PreparedStroke, depth_metric, prepare_stroke
+from squidgets3d.matching._prepare import (
+    MAX_CURVE_SAMPLES,
+    MAX_CURVE_SPACING,
+    PreparedStroke,
+    depth_metric,
+    prepare_stroke,
+)
 from squidgets3d.matching._prune import energy_lower_bounds
 from squidgets3d.matching._result import CurveMatch, EnergyTerms
 from squidgets3d.matching._rigid import homogeneous, kabsch
@@ -32,7 +38,7 @@ _log = logging.getLogger(__name__)
 _DEFAULT_WEIGHTS = MatchWeights.preset("one_stroke")
 # Candidates aligned by one batched ICP: few first (the best is usually among them and then
 # prunes the rest), more in later batches.
-_FIRST_BATCH = 2
+_FIRST_BATCH = 1
 _BATCH = 4
 
 
@@ -162,11 +168,16 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
     )
     count = len(checked.curves)
     if prune:
+        # The spatial energy measures distances to the resampled curve, whose chords lie
+        # within half a sample spacing of the input polyline: that slack joins the bound's.
+        view_spacing = np.maximum(
+            min(prepared.spacing, MAX_CURVE_SPACING), checked.lengths / (MAX_CURVE_SAMPLES - 1)
+        )
         bounds = energy_lower_bounds(
             prepared.spatial,
             checked.stacked,
             checked.starts,
-            checked.longest,
+            checked.longest + view_spacing,
             _metric_or_none(metric),
             weights.translation,
         )

@@ -1,11 +1,12 @@
 """Cheap lower bounds of every curve's energy, for exact branch-and-bound pruning.
 
 The energy contains ``translation * mean_k |W (p_k - c_k)|`` over fixed stroke samples
-``p_k``, with ``c_k`` on the curve, and all other terms are non-negative. The distance from
+``p_k``, with ``c_k`` on the curve (or on its resampling, whose chords stray at most half a
+sample spacing ``h`` from it), and all other terms are non-negative. The distance from
 ``W p_k`` to the curve mapped by ``W`` is at least the distance to its nearest vertex minus
 half its longest segment, so
 
-    energy >= translation * mean_k max(0, min_v |W p_k - W v| - max_seg / 2).
+    energy >= translation * mean_k max(0, min_v |W p_k - W v| - (max_seg + h) / 2).
 
 All curves are bounded together with one matrix product. Curves are then matched in order
 of their bound, and a curve whose bound exceeds the current k-th best energy (or the
@@ -31,7 +32,8 @@ def energy_lower_bounds(
         samples: ``(k, 3)`` [m] the stroke samples of the spatial energy.
         stacked: ``(N, 3)`` [m] every curve's vertices, curve after curve.
         starts: ``(C,)`` index of each curve's first vertex in ``stacked``.
-        longest: ``(C,)`` [m] each curve's longest segment (the closing one included). The
+        longest: ``(C,)`` [m] each curve's longest segment (the closing one included), plus
+            the spacing of its resampling when the energy measures distances to that. The
             depth metric only shortens segments, so this bounds their mapped length too.
         metric: ``(3, 3)`` depth metric, or None for the identity.
         translation: the translation weight [1/m].

@@ -16,7 +16,8 @@ from squidgets3d.matching._weights import MatchWeights
 class CheckedInput(NamedTuple):
     """Validated input: ``stroke (n, 3)``, ``curves`` list of ``(m_i, 3)``, their vertices
     ``stacked (N, 3)`` with ``starts (C,)``, ``closed (C,)`` bools, the ``longest (C,)``
-    segment of each curve [m] (closing segment included), ``eye (3,)`` or None,
+    segment of each curve [m] and its ``lengths (C,)`` [m] (closing segment included),
+    ``eye (3,)`` or None,
     ``top_k``, ``max_energy``."""
 
     stroke: np.ndarray
@@ -25,6 +26,7 @@ class CheckedInput(NamedTuple):
     starts: np.ndarray
     closed: np.ndarray
     longest: np.ndarray
+    lengths: np.ndarray
     eye: np.ndarray | None
     top_k: int | None
     max_energy: float
@@ -74,7 +76,8 @@ def check_inputs(
     if not np.all(np.isfinite(stacked)):
         bad = next(i for i, a in enumerate(arrays) if not np.all(np.isfinite(a)))
         raise MatchInputError(f"curves[{bad}]: contains NaN or infinite values")
-    steps = np.linalg.norm(np.diff(stacked, axis=0), axis=1)
+    diffs = np.diff(stacked, axis=0)
+    steps = np.sqrt(np.einsum("ij,ij->i", diffs, diffs))
     steps[starts[1:] - 1] = 0.0  # no step between curves
     lengths = np.add.reduceat(np.append(steps, 0.0), starts)
     if np.any(lengths <= 0.0):
@@ -115,6 +118,7 @@ def check_inputs(
     longest = np.maximum.reduceat(np.append(steps, 0.0), starts)
     closing = np.linalg.norm(stacked[ends] - stacked[starts], axis=1)
     longest = np.where(flags, np.maximum(longest, closing), longest)
+    lengths = np.where(flags, lengths + closing, lengths)
     return CheckedInput(
         points,
         arrays,
@@ -122,6 +126,7 @@ def check_inputs(
         starts,
         flags,
         longest,
+        lengths,
         eye_array,
         None if top_k is None else int(top_k),
         float(limit),

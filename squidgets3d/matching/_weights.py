@@ -121,16 +121,20 @@ class MatchWeights:
 _PRESETS: dict[str, MatchWeights] = {
     # One stroke selects and edits: it is drawn where the curve should go, so it may sit a few
     # centimetres away and turned. Still, in scenes with many curves spatial proximity is what
-    # disambiguates most reliably (the paper's finding): 1 unit per 3.3 cm of mean offset.
-    # Shape is lenient (3 per share of length: sizes are misjudged by ~16 %), residual 0.5
-    # per squared tolerance (mid-air shapes wobble by ~3 % of their length).
+    # disambiguates most reliably (the paper's finding, and ours: on the calibrated benchmark,
+    # tuned on seeds 1-2, top-1 on spatial distractors rises from 88 % to 93 % as translation
+    # goes from 30 to 150 and flattens after): 1 unit per 6.7 mm of mean offset. Shape
+    # (1.5 per share of length) and residual (0.2 per squared tolerance) are lenient: sizes are
+    # misjudged by ~16 % and shapes wobble by ~3 % of their length, so a distractor of the
+    # "right" size must not beat the curve the stroke lies on. Rejection at 30: a stroke about
+    # 20 cm off everything selects nothing.
     "one_stroke": MatchWeights(
-        corner=1.0, translation=30.0, rotation=1.3, shape=3.0, residual=0.5, max_energy=20.0
+        corner=1.0, translation=150.0, rotation=1.3, shape=1.5, residual=0.2, max_energy=30.0
     ),
     # A dedicated selection stroke traces over the curve (the paper weights space heavily
-    # for it): 1 unit per 1.7 cm of offset or 30 degrees of turn.
+    # for it): 1 unit per 5 mm of offset or 30 degrees of turn; rejection about 17 cm off.
     "select": MatchWeights(
-        corner=1.0, translation=60.0, rotation=2.0, shape=3.0, residual=0.5, max_energy=25.0
+        corner=1.0, translation=200.0, rotation=2.0, shape=1.5, residual=0.2, max_energy=35.0
     ),
     # After selection the curve is known: the manipulation stroke may be far away and turned;
     # only the correspondence matters, so space is nearly free (1 unit per 50 cm) and shape
