@@ -46,7 +46,7 @@ PROJECTION_ITERS = 10
 CORRECTION_ITERS = 2
 RANK_RTOL = 1e-4
 CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows to RANK_RTOL
-STALL_RTOL = 1e-4  # an accepted step lowering the merit by less than this (relative) ends it
+STALL_RTOL = 1e-3  # a step changing the merit by less than this (relative) ends it
 MIN_STEP = 1e-5  # [rad or m] steps (or trust boxes) below this end the iterations
 
 
@@ -65,8 +65,11 @@ class _Point:
     reducer: np.ndarray  # (me, m): a = reducer @ A, b = -reducer @ r
     r: np.ndarray  # (m,) all equality residuals [m or rad]
     correctable: float  # largest residual the free dofs can remove (its part in range(A))
-    g: np.ndarray  # (mi, a)
+    g: np.ndarray  # (mi, a) inequality rows other than the joint limits
     h: np.ndarray  # (mi,)
+    lower: np.ndarray  # (a,) joint limits as bounds on dq: lower <= dq <= upper
+    upper: np.ndarray  # (a,)
+    limit_violation: float  # largest joint-limit violation [rad or m]
     penalty: float  # constraint part of the merit
     merit: float
 
@@ -77,7 +80,19 @@ class _Point:
 
     @property
     def inequality_violation(self) -> float:
-        return float(max(0.0, -float(self.h.min()))) if self.h.size else 0.0
+        rows = max(0.0, -float(self.h.min())) if self.h.size else 0.0
+        return max(rows, self.limit_violation)
+
+    def box(self, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Bounds (lower, upper) on dq: the trust box and the joint limits; and the rows
+        the box does not already imply (|G dq| <= reach radius <= h is implied)."""
+        lower = np.maximum(self.lower, -radius)
+        upper = np.minimum(self.upper, radius)
+        lower = np.minimum(lower, upper)  # a violated limit asking for more than the box
+        if self.h.size:
+            keep = self.h < np.abs(self.g).sum(axis=1) * radius
+            return lower, upper, self.g[keep], self.h[keep]
+        return lower, upper, self.g, self.h
 
 
 def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
@@ -127,13 +142,18 @@ class Linearizer:
             for c in problem.active
             if isinstance(c, InequalityConstraint) and not isinstance(c, JointLimits)
         ]
-        # Joint-limit rows are constant: only those of the free dofs, restricted to them.
+        # Joint limits of the free dofs become bounds on dq (each margin row is +-1 on one
+        # dof): (constraint, its lower-margin rows, their dofs, upper rows, their dofs).
         self._limit_rows = []
         for c in active_limits:
             jac = c.compute_margin_jacobian(self.ws)[:, self.dofs]
             rows = np.flatnonzero(np.any(jac != 0.0, axis=1))
-            self._limit_rows.append((c, rows, -jac[rows]))
+            cols = np.argmax(np.abs(jac[rows]), axis=1)
+            signs = jac[rows, cols]
+            lo, hi = signs > 0, signs < 0
+            self._limit_rows.append((c, rows[lo], cols[lo], rows[hi], cols[hi]))
         self._jac = np.zeros((3 * len(self.bodies), self.ws.nv))  # mj_jac writes row blocks
+        self.metric = np.eye(self.dofs.size)  # Cholesky factor of the last step's Hessian
         self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
 
@@ -160,11 +180,18 @@ class Linearizer:
             a_rows.append(rows.jacobian[:, dofs])
             r_rows.append(rows.residual)
             penalty += float(np.maximum(np.abs(rows.residual) - CORRECTION_TOL, 0.0).sum())
-        for c, index, g_limit in self._limit_rows:
-            margin = c.compute_margin(ws)[index]
-            g_rows.append(g_limit)
-            h_rows.append(margin)
-            penalty += float(np.maximum(-margin, 0.0).sum())
+        lower = np.full(dofs.size, -np.inf)
+        upper = np.full(dofs.size, np.inf)
+        limit_violation = 0.0
+        for c, lo_rows, lo_cols, hi_rows, hi_cols in self._limit_rows:
+            margin = c.compute_margin(ws)
+            lo, hi = margin[lo_rows], margin[hi_rows]
+            lower[lo_cols] = np.maximum(lower[lo_cols], -lo)  # q + dq >= lo
+            upper[hi_cols] = np.minimum(upper[hi_cols], hi)  # q + dq <= hi
+            worst = -min(float(lo.min(initial=np.inf)), float(hi.min(initial=np.inf)))
+            if worst > 0.0:
+                limit_violation = max(limit_violation, worst)
+                penalty += float(np.maximum(-lo, 0.0).sum() + np.maximum(-hi, 0.0).sum())
         for c in self.inequalities:
             rows = c.compute_qp_inequalities(ws)
             g_rows.append(rows.G[:, dofs])
@@ -195,6 +222,9 @@ class Linearizer:
             correctable,
             g,
             h,
+            lower,
+            upper,
+            limit_violation,
             penalty,
             merit,
         )
@@ -233,12 +263,15 @@ class Linearizer:
         hess = pt.jf.T @ pt.jf
         hess.flat[:: hess.shape[0] + 1] += lam + DAMPING
         grad = pt.jf.T @ pt.e + lam * pt.pull
-        return solve_step(hess, grad, pt.a, pt.b, pt.g, pt.h, radius)
+        lower, upper, g, h = pt.box(radius)
+        self.metric, _ = lapack.dpotrf(hess, lower=1, clean=1)  # for `_correct`
+        return solve_step(hess, grad, pt.a, pt.b, g, h, lower, upper)
 
     def projection_step(self, pt: _Point, radius: float) -> np.ndarray | None:
         n = self.dofs.size
         hess = np.eye(n)
-        dq, _ = solve_step(hess, np.zeros(n), pt.a, pt.b, pt.g, pt.h, radius)
+        lower, upper, g, h = pt.box(radius)
+        dq, _ = solve_step(hess, np.zeros(n), pt.a, pt.b, g, h, lower, upper)
         return dq
 
     def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -248,6 +281,20 @@ class Linearizer:
         for limits in self.limits:
             limits.clip(out)
         return out
+
+
+def _solve_gram(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """gram^-1 rhs for a Gram matrix (m, m): exact (Cholesky) when well conditioned, else
+    regularised like `_reduce`'s rank cut (nearly dependent rows must not demand huge
+    steps)."""
+    chol, info = lapack.dpotrf(gram, lower=1, clean=1)
+    if info == 0:
+        rcond, info = lapack.dpocon(chol, float(np.abs(gram).sum(axis=0).max()), uplo="L")
+        if info == 0 and rcond >= CHOLESKY_RCOND:
+            return lapack.dpotrs(chol, rhs, lower=1)[0]
+    reg = gram.copy()
+    reg.flat[:: gram.shape[0] + 1] += RANK_RTOL**2 * float(np.trace(gram)) + 1e-24
+    return np.linalg.solve(reg, rhs)
 
 
 def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
@@ -267,11 +314,11 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
             return _correct_qp(lin, lin.at(q, updated=True), radius)
         if r.size == 0 or float(np.max(np.abs(r))) <= CORRECTION_TOL:
             break
-        # minimum-norm step, regularised like `_reduce`'s rank cut (nearly dependent rows
-        # must not demand huge steps)
-        gram = a @ a.T
-        gram.flat[:: gram.shape[0] + 1] += RANK_RTOL**2 * float(np.trace(gram)) + 1e-24
-        dq = a.T @ np.linalg.solve(gram, -r)
+        # smallest step in the step's own metric H (the fit's Gauss-Newton Hessian): the
+        # correction moves what the fit cares least about (the arms, not the axe the
+        # curve is on)
+        x, _ = lapack.dpotrs(lin.metric, a.T, lower=1)  # H^-1 a'
+        dq = x @ _solve_gram(a @ x, -r)
         step = float(np.max(np.abs(dq)))
         if step > radius:
             dq *= radius / step
@@ -414,6 +461,7 @@ def iterate(
             break
         new = _correct(lin, lin.integrate(pt.q, dq), radius)
         step = float(np.max(np.abs(dq))) if dq.size else 0.0
+        trust = radius
         accepted = new.merit < pt.merit
         trace.append(
             IterationRecord(
@@ -438,7 +486,10 @@ def iterate(
                 break
         else:
             radius = 0.25 * max(step, 1e-12)
-            if radius < MIN_STEP:
+            if radius < MIN_STEP or (
+                step < 0.1 * trust and new.merit - pt.merit < STALL_RTOL * pt.merit
+            ):
+                # a short step that ties: at the optimum up to the merit's noise
                 status = "stationary"
                 break
     return _finish(lin, pt, start, iterations, status, trace, tol)
