@@ -94,6 +94,10 @@ def run(args: argparse.Namespace) -> int:
         stop.set()
 
     previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in previous:
+        # Restart interrupted system calls: the runtime's client library treats a recvmsg
+        # failing with EINTR as a lost connection (instance lost) instead of retrying.
+        signal.siginterrupt(s, False)
     try:
         summary = run_live(
             scene,
