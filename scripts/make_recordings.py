@@ -6,7 +6,8 @@
 Each recording is a person in VR: a head at eye height ~1.7 m that walks up from ~1.6 m
 away to draw, a right controller moving at hand speed (~0.5 m/s) at 90 Hz with trigger ramps,
 strokes drawn over or near a target curve's world points (computed from the scene at the
-recording's starting keyframe and the intended pose so far) with noise measured on the real
+recording's starting keyframe: only the scene's kinematics and its abstraction curves, never
+the solve, so that the files do not change with it) with noise measured on the real
 CHI 2017 mid-air strokes (`scripts/_synthetic_vr.py`), button presses and squeeze holds.
 Deterministic: each recording has its own seed, the header's start time is fixed, and the
 same inputs write the same bytes. See docs/recordings.md.
@@ -33,7 +34,6 @@ from _synthetic_vr import MidairNoise, Take  # noqa: E402
 import scenes  # noqa: E402
 from scenes import Scene  # noqa: E402
 from squidgets3d.curves import SquidgetCurve, abstraction_curves, rig_curves  # noqa: E402
-from squidgets3d.solve import solve_curve_fit  # noqa: E402
 from vr.recording import RecordingHeader, RecordingWriter  # noqa: E402
 
 OUT = ROOT / "scenes" / "axe_chopper" / "recordings"
@@ -48,7 +48,7 @@ LOOK_AT = np.array([0.55, 0.0, 0.95])
 
 @dataclass
 class Context:
-    """The scene at the intended pose so far, the noise model and one take."""
+    """The scene at the starting keyframe, the noise model, one take and its intent."""
 
     scene: Scene
     noise: MidairNoise
@@ -56,7 +56,7 @@ class Context:
     expect: dict[str, Any]
 
     def site(self, name: str) -> np.ndarray:
-        """(3,) [m] world position of a site at the intended pose."""
+        """(3,) [m] world position of a site at the starting keyframe."""
         return self.scene.data.site(name).xpos.copy()
 
     def rig(self, name: str) -> SquidgetCurve:
@@ -64,11 +64,11 @@ class Context:
         return {c.name: c for c in rig_curves(self.scene)}[f"rig:{name}"]
 
     def points(self, curve: SquidgetCurve) -> np.ndarray:
-        """(k, 3) [m] the curve's world points at the intended pose."""
+        """(k, 3) [m] the curve's world points at the starting keyframe."""
         return curve.world_points(self.scene.data)
 
     def axe_silhouette(self) -> np.ndarray:
-        """(k, 3) [m] the longest axe silhouette seen from the drawing eye."""
+        """(k, 3) [m] the longest axe silhouette seen from the drawing eye (the head pose)."""
         curves = [c for c in abstraction_curves(self.scene, self.take.eye) if ":axe:" in c.name]
         best = max(
             curves,
@@ -76,11 +76,10 @@ class Context:
         )
         return self.points(best)
 
-    def intend(self, curve: SquidgetCurve, targets: np.ndarray) -> None:
-        """Move the intended pose as the edit should (what the person then sees)."""
-        result = solve_curve_fit(self.scene, curve, targets)
-        self.scene.data.qpos[:] = result.q
-        mujoco.mj_forward(self.scene.model, self.scene.data)
+
+def _rounded(point: np.ndarray) -> list[float]:
+    """A point for the header's meta, to 1 um (stable against last-digit changes)."""
+    return [round(float(v), 6) for v in point]
 
 
 def _rotate(points: np.ndarray, centre: np.ndarray, axis: str, degrees: float) -> np.ndarray:
@@ -94,14 +93,17 @@ def _rotate(points: np.ndarray, centre: np.ndarray, axis: str, degrees: float) -
 
 
 # ----------------------------------------------------------------------- the stories
-def _axe_onto_log(ctx: Context) -> None:
-    """One stroke over the axe drawn 9 cm further out: blade edge onto the log's top."""
+def _axe_onto_log(ctx: Context, *, silhouette: bool) -> None:
+    """One stroke over the axe drawn 9 cm further out: blade edge onto the log top's centre.
+
+    silhouette: draw the axe's outline as seen (else the handle: knob end to head centre).
+    """
     shift = ctx.site("log_top_centre") - ctx.site("axe_blade_edge")
     shift[2] = 0.0
+    ctx.expect["blade_target"] = _rounded(ctx.site("axe_blade_edge") + shift)
     handle = ctx.rig("axe_handle")
-    path = ctx.points(handle) + shift
+    path = (ctx.axe_silhouette() if silhouette else ctx.points(handle)) + shift
     ctx.take.draw(path, scale=0.5)
-    ctx.intend(handle, path)
 
 
 def _arm_elbow_out(ctx: Context, *, degrees: float = 30.0) -> None:
@@ -114,22 +116,20 @@ def _arm_elbow_out(ctx: Context, *, degrees: float = 30.0) -> None:
         rel * np.cos(a) + np.cross(axis, rel) * np.sin(a) + axis * (axis @ rel) * (1 - np.cos(a))
     )
     ctx.take.draw(path, scale=0.5)
-    ctx.expect.setdefault("elbow_targets", []).append(path[1].tolist())
-    ctx.intend(arm, path)
+    ctx.expect.setdefault("elbow_targets", []).append(_rounded(path[1]))
 
 
 def _upright(ctx: Context, degrees: float = -6.0) -> np.ndarray:
     loa = ctx.rig("line_of_action")
     path = _rotate(ctx.points(loa), ctx.site("pelvis_centre"), "y", degrees)
     ctx.take.draw(path, scale=0.5)
-    ctx.intend(loa, path)
     return path
 
 
 def demo_chop(ctx: Context) -> str:
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     ctx.take.wait(0.4)
-    _axe_onto_log(ctx)
+    _axe_onto_log(ctx, silhouette=False)
     ctx.take.wait(0.5)
     _arm_elbow_out(ctx)
     ctx.take.wait(0.5)
@@ -150,10 +150,13 @@ def demo_chop(ctx: Context) -> str:
 def one_stroke_axe(ctx: Context) -> str:
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     ctx.take.wait(0.3)
-    _axe_onto_log(ctx)
+    _axe_onto_log(ctx, silhouette=True)
     ctx.take.wait(0.4)
-    ctx.expect.update(kinds=["one_stroke"], curves=["rig:axe_handle"])
-    return "One stroke over the axe, 9 cm further out: the blade edge lands on the log's top."
+    ctx.expect.update(kinds=["one_stroke"], curves=["silhouette:axe:0"])
+    return (
+        "One stroke over the axe's silhouette (as seen from the drawing eye), drawn 9 cm "
+        "further out: intended, the blade edge lands on the centre of the log's top."
+    )
 
 
 def select_manipulate_arm(ctx: Context) -> str:
@@ -182,7 +185,6 @@ def select_drag_line_of_action(ctx: Context) -> str:
     offset = np.array([-0.05, 0.0, 0.0])
     ctx.take.drag(offset, seconds=1.0)
     ctx.take.wait(0.3)
-    ctx.intend(loa, ctx.points(loa) + offset)
     ctx.expect.update(
         kinds=["select", "drag"],
         curves=["rig:line_of_action", "rig:line_of_action"],
@@ -199,7 +201,7 @@ def click_select(ctx: Context) -> str:
     knee = ctx.site("right_knee")
     ctx.take.click(knee)
     ctx.take.wait(0.4)
-    ctx.expect.update(kinds=["select"], curves=["rig:right_leg"], click=knee.tolist())
+    ctx.expect.update(kinds=["select"], curves=["rig:right_leg"], click=_rounded(knee))
     return "A click (trigger pressed and released in place) at the right knee selects the leg."
 
 
@@ -209,28 +211,29 @@ def rig_curve_gaze(ctx: Context) -> str:
     path = _rotate(ctx.points(gaze), ctx.site("eyes"), "z", -15.0)
     ctx.take.draw(path, scale=0.5)
     ctx.take.wait(0.4)
-    ctx.intend(gaze, path)
-    ctx.expect.update(
-        kinds=["one_stroke"], curves=["rig:gaze"], gaze_tip=ctx.points(gaze)[-1].tolist()
-    )
+    ctx.expect.update(kinds=["one_stroke"], curves=["rig:gaze"], gaze_tip=_rounded(path[-1]))
     return "A rig-curve edit: the gaze curve drawn 15 degrees to the right turns the head."
 
 
 def nothing_selected(ctx: Context) -> str:
-    ctx.take.walk(DRAW_EYE, LOOK_AT)
-    far = np.array([[0.2, -0.55, 1.55], [0.35, -0.6, 1.62], [0.5, -0.55, 1.7]])
+    """From where they stand, a stroke in the air in front of the person, ~1 m from anything."""
+    ctx.take.wait(0.3)
+    far = np.array([[0.25, -1.15, 1.25], [0.4, -1.12, 1.35], [0.55, -1.15, 1.3]])
     ctx.take.draw(far, scale=0.6)
     ctx.take.wait(0.4)
     ctx.expect.update(kinds=["nothing_selected"], curves=[None])
-    return "A stroke in the air 0.5 m in front of the character, near no curve: nothing selected."
+    return (
+        "A stroke in the air just in front of the person, about 1 m from every curve of the "
+        "character: nothing is selected and the pose does not change."
+    )
 
 
 def next_candidate(ctx: Context) -> str:
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     left, right = ctx.rig("left_leg"), ctx.rig("right_leg")
     # Meant for the right leg, drawn closer to the left one: the left leg is picked first.
-    path = ctx.points(right) + 0.75 * (ctx.points(left) - ctx.points(right)).mean(axis=0)
-    ctx.take.draw(path, scale=0.4)
+    path = ctx.points(right) + 0.55 * (ctx.points(left) - ctx.points(right)).mean(axis=0)
+    ctx.take.draw(path, scale=0.3)
     ctx.take.wait(0.5)
     ctx.take.press("a")
     ctx.take.wait(0.4)
@@ -241,30 +244,45 @@ def next_candidate(ctx: Context) -> str:
     )
 
 
+HEAD_LEVEL = {"name": "head_level", "type": "rotation_lock", "body": "head", "axes": ["x", "y"]}
+
+
 def axis_lock(ctx: Context) -> str:
+    """The line of action more upright while the head is kept level (a rotation lock)."""
     ctx.take.walk(DRAW_EYE, LOOK_AT)
-    ctx.take.action("toggle_constraint", "planted_feet")
-    ctx.take.action("toggle_constraint", "planted_feet")
     _upright(ctx, -5.0)
     ctx.take.wait(0.4)
-    ctx.expect.update(kinds=["one_stroke"], curves=["rig:line_of_action"])
+    ctx.expect.update(
+        kinds=["one_stroke"], curves=["rig:line_of_action"], session_constraints=[HEAD_LEVEL]
+    )
     return (
-        "The line of action drawn 5 degrees more upright while the pelvis is held level "
-        "(a rotation lock about world x and y on the pelvis)."
+        "The line of action drawn 5 degrees more upright while the head is kept level: a "
+        "rotation lock about world x and y on the head (meta.expect.session_constraints; the "
+        "scene's default constraints have no lock, so the session must add it)."
     )
 
 
 def balance_tip(ctx: Context) -> str:
+    """The line of action selected, then pulled far back: a lean that would tip a person."""
+    ctx.take.action("set_workflow", "select_manipulate")
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     loa = ctx.rig("line_of_action")
+    ctx.take.draw(ctx.points(loa), scale=0.5)
+    ctx.take.wait(0.4)
     path = ctx.points(loa)
-    path[1:] += np.linspace(0.0, 1.0, path.shape[0] - 1)[:, None] * np.array([0.0, -0.45, 0.0])
+    lean = np.array([-0.6, 0.0, -0.2])
+    path[1:] += np.linspace(0.0, 1.0, path.shape[0] - 1)[:, None] * lean
     ctx.take.draw(path, scale=0.5)
     ctx.take.wait(0.4)
-    ctx.expect.update(kinds=["one_stroke"], curves=["rig:line_of_action"])
+    ctx.expect.update(
+        kinds=["select", "manipulate"],
+        curves=["rig:line_of_action", "rig:line_of_action"],
+        lean=lean.tolist(),
+    )
     return (
-        "The line of action drawn leaning 0.45 m to the character's right, far enough to tip "
-        "it over: the balance constraint projects the lean back inside the support."
+        "select_manipulate: the line of action selected, then drawn leaning 0.6 m back and "
+        "0.2 m down at the head, a lean that would tip the character over backwards: the "
+        "solve keeps it inside the support (balance margin >= 0) and stops short of the stroke."
     )
 
 

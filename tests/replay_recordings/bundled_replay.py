@@ -18,8 +18,9 @@ import numpy as np
 import pytest
 
 import scenes
+from constraints import ConstraintSet
 from scenes import Scene
-from squidgets3d.engine import EditRecord, Session
+from squidgets3d.engine import ConstrainedEditor, EditRecord, Session
 from vr.recording import Recording, read_recording
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -67,11 +68,45 @@ def start_scene(recording: Recording) -> Scene:
     return scene
 
 
-def run(path: Path) -> Replay:
-    """Replay one recording file through a fresh default Session."""
+class ExtraConstraintsEditor(ConstrainedEditor):
+    """The default constrained editor plus constraints the scene does not declare (locks).
+
+    `specs` are `ConstraintSet.add` keyword sets: {"name", "type", **params}.
+    """
+
+    def __init__(self, specs: list[dict[str, Any]]) -> None:
+        super().__init__()
+        self.specs = [dict(s) for s in specs]
+
+    def constraint_set(self, scene: Scene, disabled: frozenset[str]) -> ConstraintSet | None:
+        """The scene's default constraints (minus `disabled`) plus `specs`."""
+        cs = super().constraint_set(scene, disabled)
+        assert cs is not None
+        for spec in self.specs:
+            params = {k: v for k, v in spec.items() if k not in ("name", "type")}
+            cs.add(spec["name"], spec["type"], enabled=spec["name"] not in disabled, **params)
+        return cs
+
+
+def run(
+    path: Path,
+    *,
+    extra_events: tuple[object, ...] = (),
+    specs: list[dict[str, Any]] | None = None,
+) -> Replay:
+    """Replay one recording file through a fresh Session, as `squidgets3d replay` does.
+
+    A recording whose meta.expect lists `session_constraints` (a lock the scene's default
+    constraints lack) gets them added to the default editor's constraints. `extra_events`
+    are fed first (e.g. a `toggle_constraint` action for a comparison); `specs` overrides
+    the recording's session constraints (`[]`: none).
+    """
     recording = read_recording(path)
     scene = start_scene(recording)
-    session = Session(scene)
+    if specs is None:
+        specs = list(recording.header.meta.get("expect", {}).get("session_constraints", ()))
+    session = Session(scene, editor=ExtraConstraintsEditor(specs) if specs else None)
+    session.feed_all(extra_events)
     records = tuple(session.feed_all(recording.events))
     return Replay(recording, records, scene, session)
 
@@ -100,3 +135,9 @@ def check_plausible(rep: Replay, *, grips: float = 1e-3, feet: float = 1e-3) -> 
     for toe in ("left_toe", "right_toe", "left_heel", "right_heel"):
         slip = np.linalg.norm(rep.site(toe) - rep.site(toe, start))
         assert slip < feet, f"{toe} moved {slip * 1e3:.2f} mm"
+
+
+def hinge_qpos(scene: Scene, groups: list[str]) -> np.ndarray:
+    """qpos indices of the hinge dofs of attribute groups (or joints)."""
+    dofs = scene.dofs(groups)
+    return np.array([scene.model.jnt_qposadr[scene.model.dof_jntid[d]] for d in dofs])
