@@ -11,11 +11,17 @@ limits, and the two grips as equality constraints. Three measurements:
 * violations of every plausibility constraint of the scene at the end (ours is also run
   with all of the scene's default constraints: feet planted, axe clear, balance).
 
+Every trial (and every drag frame) is solved by all solvers back to back in a rotating
+order, `--repeats` times, so the load of other processes on a shared machine hits them
+alike; violations and fits are from the first round (the rounds are identical). Wall
+time (`perf_counter`) and this thread's CPU time (`thread_time`, which excludes time the
+process was preempted) are both reported.
+
 Peers: mink (`solve_ik` with daqp; FrameTask position tasks on the curve sites, a posture
 task as the pull, ConfigurationLimit, EqualityConstraintTask + DofFreezingTask as hard
 constraints) and an unconstrained scipy `least_squares` (no grips, no limits).
 
-    python benchmarks/bench_solve.py [--trials 60] [--frames 90]
+    python benchmarks/bench_solve.py [--trials 60] [--frames 90] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -125,10 +131,26 @@ def worst(rows: list[dict[str, float]], key: str) -> float:
     return max(r[key] for r in rows)
 
 
+def mink_full_solve(mk: MinkSolver, curve: SquidgetCurve, q0: np.ndarray, t: np.ndarray) -> float:
+    """mink to convergence: the same stopping rule as ours (every point within 0.1 mm) or a
+    stall (error improved by < 1e-7 m), at most 100 steps. Returns the worst point error."""
+    mk.start(q0)
+    mk.set_targets(t)
+    err_prev = np.inf
+    for _ in range(100):
+        mk.step()
+        err = mk.error(curve, t)
+        if err < 1e-4 or err_prev - err < 1e-7:
+            break
+        err_prev = err
+    return err
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=60)
     ap.add_argument("--frames", type=int, default=90)
+    ap.add_argument("--repeats", type=int, default=3, help="interleaved rounds over the trials")
     args = ap.parse_args()
     scene = scenes.load("axe_chopper")
     scene.reset("stance")
@@ -149,105 +171,117 @@ def main() -> None:
     violations = Violations(scene, curve)
     active = build_curve_fit(scene, curve, start_points, constraints=limits_and_grips).dofs
     mk = MinkSolver(scene, active)
+    ws_points = violations.bound.workspace
 
-    results = {}
-    for label, cs in (
-        ("ours (limits+grips)", limits_and_grips),
-        ("ours (all defaults)", "default"),
-    ):
-        solve_curve_fit(scene, curve, target_sets[0], constraints=cs, q0=q0)  # warm caches
-        times, fits, viols, conv = [], [], [], 0
-        for t in target_sets:
-            t0 = time.perf_counter()
+    def ours(cs):
+        def run(t):
             r = solve_curve_fit(scene, curve, t, constraints=cs, q0=q0)
-            times.append(time.perf_counter() - t0)
-            fits.append(r.fit_error.max)
-            viols.append(violations(r.q))
-            conv += r.converged
-        results[label] = (times, fits, viols, conv)
+            return r.q, r.fit_error.max, r.converged
 
-    times, fits, viols, conv = [], [], [], 0
-    for t in target_sets:
-        t0 = time.perf_counter()
-        mk.start(q0)
-        mk.set_targets(t)
-        err_prev = np.inf
-        for _ in range(100):
-            mk.step()
-            err = mk.error(curve, t)
-            if err < 1e-4 or err_prev - err < 1e-7:
-                break
-            err_prev = err
-        times.append(time.perf_counter() - t0)
-        fits.append(err)
-        viols.append(violations(mk.cfg.q.copy()))
-        conv += err < 1e-3
-    results["mink 1.3 (limits+grips)"] = (times, fits, viols, conv)
+        return run
 
-    times, fits, viols, conv = [], [], [], 0
-    for t in target_sets:
-        t0 = time.perf_counter()
+    def mink_run(t):
+        err = mink_full_solve(mk, curve, q0, t)
+        return mk.cfg.q.copy(), err, err < 1e-3
+
+    def scipy_run(t):
         q = scipy_solve(scene, curve, t, q0, active)
-        times.append(time.perf_counter() - t0)
-        ws_points = violations.bound.workspace
-        fits.append(float(np.max(np.linalg.norm(curve.world_points(ws_points.data) - t, axis=1))))
-        viols.append(violations(q))
-        conv += fits[-1] < 1e-3
-    results["scipy least_squares (none)"] = (times, fits, viols, conv)
+        err = float(np.max(np.linalg.norm(curve.world_points(ws_points.data) - t, axis=1)))
+        return q, err, err < 1e-3
 
-    print(f"full solve, {args.trials} random rigid moves of the axe-handle curve from stance")
+    solvers = {
+        "ours (limits+grips)": ours(limits_and_grips),
+        "ours (all defaults)": ours("default"),
+        "mink 1.3 (limits+grips)": mink_run,
+        "scipy least_squares (none)": scipy_run,
+    }
+    for run in solvers.values():  # warm caches
+        run(target_sets[0])
+    results = {label: ([], [], [], 0) for label in solvers}
+    cpu: dict[str, list[float]] = {label: [] for label in solvers}
+    labels = list(solvers)
+    # Interleaved: every trial is solved by every solver back to back (in a rotating
+    # order), so load from other processes hits all of them alike.
+    for rep in range(args.repeats):
+        for i, t in enumerate(target_sets):
+            shift = (i + rep) % len(labels)
+            for label in labels[shift:] + labels[:shift]:
+                t0, c0 = time.perf_counter(), time.thread_time()
+                q, err, ok = solvers[label](t)
+                elapsed, cpu_elapsed = time.perf_counter() - t0, time.thread_time() - c0
+                times, fits, viols, conv = results[label]
+                times.append(elapsed)
+                cpu[label].append(cpu_elapsed)
+                if rep == 0:
+                    fits.append(err)
+                    viols.append(violations(np.asarray(q)))
+                    results[label] = (times, fits, viols, conv + bool(ok))
+
     print(
-        f"{'solver':<28} {'p50 ms':>7} {'p95 ms':>7} {'p99 ms':>7} {'conv':>5} {'fit p95 mm':>10} "
+        f"full solve, {args.trials} random rigid moves of the axe-handle curve from stance "
+        f"({args.repeats} interleaved rounds)"
+    )
+    print(
+        f"{'solver':<28} {'p50 ms':>7} {'p95 ms':>7} {'p99 ms':>7} {'cpu p50':>7} {'cpu p95':>7} "
+        f"{'cpu p99':>7} {'conv':>5} {'fit p95 mm':>10} "
         f"{'grips mm':>9} {'limits rad':>10} {'feet mm':>8} {'pen mm':>7} {'balance mm':>10}"
     )
     for label, (times, fits, viols, conv) in results.items():
         print(
-            f"{label:<28} {pct(times)} {conv:>3}/{len(times):<2} "
+            f"{label:<28} {pct(times)} {pct(cpu[label])} {conv:>3}/{len(fits):<2} "
             f"{np.percentile(fits, 95) * 1e3:10.3f} "
             f"{worst(viols, 'grips') * 1e3:9.4f} {worst(viols, 'joint_limits'):10.2e} "
             f"{worst(viols, 'planted_feet') * 1e3:8.4f} {worst(viols, 'axe_clear') * 1e3:7.3f} "
             f"{worst(viols, 'balance') * 1e3:10.3f}"
         )
 
-    # drag
-    print(f"\ndrag update, {args.frames} frames (2 mm + 0.3 deg per frame), warm start")
-    rows = []
-    for label, cs in (
-        ("ours (limits+grips)", limits_and_grips),
-        ("ours (all defaults)", "default"),
-    ):
-        drag = DragSolver(scene, curve, constraints=cs, q0=q0)
-        times, fits, viols = [], [], []
+    # drag: the three solvers advance frame by frame, interleaved
+    print(
+        f"\ndrag update, {args.frames} frames (2 mm + 0.3 deg per frame), warm start "
+        f"({args.repeats} interleaved rounds)"
+    )
+    drag_labels = ["ours (limits+grips)", "ours (all defaults)", "mink 1.3 (limits+grips)"]
+    drag_rows = {label: ([], [], []) for label in drag_labels}
+    drag_cpu: dict[str, list[float]] = {label: [] for label in drag_labels}
+    for rep in range(args.repeats):
+        drags = {
+            "ours (limits+grips)": DragSolver(scene, curve, constraints=limits_and_grips, q0=q0),
+            "ours (all defaults)": DragSolver(scene, curve, constraints="default", q0=q0),
+        }
+        mk.start(q0)
         for f in range(1, args.frames + 1):
             rot = Rotation.from_rotvec([0.0, 0.0, np.radians(0.3) * f]).as_matrix()
-            t0 = time.perf_counter()
-            r = drag.update_rigid(rot, [0.0, 0.002 * f, 0.001 * f])
-            times.append(time.perf_counter() - t0)
-            fits.append(r.fit_error.max)
-            viols.append(violations(r.q))
-        rows.append((label, times, fits, viols))
-    mk.start(q0)
-    times, fits, viols = [], [], []
-    for f in range(1, args.frames + 1):
-        rot = Rotation.from_rotvec([0.0, 0.0, np.radians(0.3) * f]).as_matrix()
-        t = (start_points - centre) @ rot.T + centre + [0.0, 0.002 * f, 0.001 * f]
-        t0 = time.perf_counter()
-        mk.set_targets(t)
-        for _ in range(4):
-            mk.step()
-            if mk.error(curve, t) < 1e-4:
-                break
-        times.append(time.perf_counter() - t0)
-        fits.append(mk.error(curve, t))
-        viols.append(violations(mk.cfg.q.copy()))
-    rows.append(("mink 1.3 (limits+grips)", times, fits, viols))
+            move = [0.0, 0.002 * f, 0.001 * f]
+            t = (start_points - centre) @ rot.T + centre + move
+            shift = (f + rep) % len(drag_labels)
+            for label in drag_labels[shift:] + drag_labels[:shift]:
+                times, fits, viols = drag_rows[label]
+                t0, c0 = time.perf_counter(), time.thread_time()
+                if label in drags:
+                    r = drags[label].update_rigid(rot, move)
+                else:
+                    mk.set_targets(t)
+                    for _ in range(4):
+                        mk.step()
+                        if mk.error(curve, t) < 1e-4:
+                            break
+                times.append(time.perf_counter() - t0)
+                drag_cpu[label].append(time.thread_time() - c0)
+                if label in drags:
+                    q, err = r.q, r.fit_error.max
+                else:
+                    q, err = mk.cfg.q.copy(), mk.error(curve, t)
+                if rep == 0:
+                    fits.append(err)
+                    viols.append(violations(np.asarray(q)))
     print(
-        f"{'solver':<28} {'p50 ms':>7} {'p95 ms':>7} {'p99 ms':>7} {'fit p95 mm':>10} "
-        f"{'grips mm':>9} {'limits rad':>10}"
+        f"{'solver':<28} {'p50 ms':>7} {'p95 ms':>7} {'p99 ms':>7} {'cpu p50':>7} {'cpu p95':>7} "
+        f"{'cpu p99':>7} {'fit p95 mm':>10} {'grips mm':>9} {'limits rad':>10}"
     )
-    for label, times, fits, viols in rows:
+    for label, (times, fits, viols) in drag_rows.items():
         print(
-            f"{label:<28} {pct(times)} {np.percentile(fits, 95) * 1e3:10.3f} "
+            f"{label:<28} {pct(times)} {pct(drag_cpu[label])} "
+            f"{np.percentile(fits, 95) * 1e3:10.3f} "
             f"{worst(viols, 'grips') * 1e3:9.4f} {worst(viols, 'joint_limits'):10.2e}"
         )
 

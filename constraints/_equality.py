@@ -17,7 +17,6 @@ from constraints._rows import EqualityRows
 from constraints._workspace import Workspace
 from constraints.errors import ConstraintValueError
 
-_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 _POSITION_ROWS = {int(mujoco.mjtEq.mjEQ_CONNECT): 3, int(mujoco.mjtEq.mjEQ_WELD): 3}
 _OBJ_SITE = int(mujoco.mjtObj.mjOBJ_SITE)
 
@@ -114,9 +113,10 @@ class MjcfEquality(EqualityConstraint):
     def drifts(self, ws: Workspace) -> dict[str, float]:
         """Position drift [m] of each equality, by name."""
         d = ws.data
+        ids = d.efc_id[: d.ne]  # MuJoCo puts the equality rows first
         out = {}
         for eq, name in zip(self.eq_ids, self.names, strict=True):
-            rows = np.flatnonzero((d.efc_type == _EQUALITY) & (d.efc_id == eq))
+            rows = np.flatnonzero(ids == eq)
             npos = self.position_rows[int(eq)]
             pos = d.efc_pos[rows[:npos]] if npos else d.efc_pos[rows]
             out[name] = float(np.linalg.norm(pos))

@@ -43,7 +43,7 @@ MAX_RADIUS = 0.5
 PROJECTION_TOL = 1e-6  # equality rows after the final projection [m or rad]
 CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalised mid-solve
 PROJECTION_ITERS = 10
-CORRECTION_ITERS = 2
+CORRECTION_ITERS = 3
 RANK_RTOL = 1e-4
 CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows to RANK_RTOL
 STALL_RTOL = 1e-3  # a step changing the merit by less than this (relative) ends it
@@ -126,6 +126,15 @@ def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
     return reducer @ a, -(reducer @ r), correctable, reducer
 
 
+def _stack(blocks: list[np.ndarray], columns: int) -> np.ndarray:
+    """Rows stacked (no copy for a single block); columns == 0 for vectors."""
+    if len(blocks) == 1:
+        return blocks[0]
+    if not blocks:
+        return np.zeros((0, columns)) if columns else np.zeros(0)
+    return np.concatenate(blocks)
+
+
 class Linearizer:
     def __init__(self, problem: CurveFitProblem) -> None:
         self.p = problem
@@ -174,12 +183,13 @@ class Linearizer:
         e = (self.sqrt_w[:, None] * diff).reshape(-1)
         pull = ws.difference(p.reference, q)[dofs]
         a_rows, r_rows, g_rows, h_rows = [], [], [], []
-        penalty = 0.0
         for c in self.equalities:
             rows = c.compute_equality(ws)
             a_rows.append(rows.jacobian[:, dofs])
             r_rows.append(rows.residual)
-            penalty += float(np.maximum(np.abs(rows.residual) - CORRECTION_TOL, 0.0).sum())
+        r = _stack(r_rows, 0)
+        a = _stack(a_rows, dofs.size)
+        penalty = float(np.maximum(np.abs(r) - CORRECTION_TOL, 0.0).sum()) if r.size else 0.0
         lower = np.full(dofs.size, -np.inf)
         upper = np.full(dofs.size, np.inf)
         limit_violation = 0.0
@@ -197,10 +207,8 @@ class Linearizer:
             g_rows.append(rows.G[:, dofs])
             h_rows.append(rows.h)
             penalty += float(np.maximum(-rows.h, 0.0).sum())
-        a = np.concatenate(a_rows) if a_rows else np.zeros((0, dofs.size))
-        r = np.concatenate(r_rows) if r_rows else np.zeros(0)
-        g = np.concatenate(g_rows) if g_rows else np.zeros((0, dofs.size))
-        h = np.concatenate(h_rows) if h_rows else np.zeros(0)
+        g = _stack(g_rows, dofs.size)
+        h = _stack(h_rows, 0)
         # Rows the free dofs cannot change are dropped; so are inequalities out of reach.
         a_red, b_red, correctable, reducer = _reduce(a, r)
         if g.shape[0]:
@@ -312,7 +320,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
         updated = True
         if worst > 1e-9:
             return _correct_qp(lin, lin.at(q, updated=True), radius)
-        if r.size == 0 or float(np.max(np.abs(r))) <= CORRECTION_TOL:
+        if r.size == 0 or float(np.max(np.abs(r))) <= PROJECTION_TOL:  # cheap: go all the way
             break
         # smallest step in the step's own metric H (the fit's Gauss-Newton Hessian): the
         # correction moves what the fit cares least about (the arms, not the axe the

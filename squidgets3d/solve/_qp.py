@@ -24,7 +24,7 @@ logger = logging.getLogger(__name__)
 
 SOFT_EQUALITY_WEIGHT = 1e4
 QPStatus = Literal["ok", "soft", "failed"]
-_INEQUALITY, _EQUALITY = 0, 5  # daqp constraint senses
+_EQUALITY = 5  # daqp sense of an immutable active row (inequalities are 0)
 _INFINITY = 1e30
 
 
