@@ -18,7 +18,8 @@ Peers, in the same run on the same inputs:
 * edit with the unconstrained solve: the same recording through a Session whose editor is
   `ConstrainedEditor(constraints="none")` (the same Gauss-Newton solve without grips, feet,
   limits, clearance or balance);
-* matching alone: `match_curves` of the completed stroke (128 points), as the edit runs it.
+* matching alone: `match_curves` of the completed stroke (128 points, best `ALTERNATE_POOL`),
+  as the edit runs it.
 
     python benchmarks/bench_engine.py [--repeat 3] [--recording NAME ...] [--all]
 """
@@ -34,7 +35,7 @@ import numpy as np
 
 import scenes
 from squidgets3d.engine import ConstrainedEditor, Session
-from squidgets3d.engine._session import _subsample
+from squidgets3d.engine._session import ALTERNATE_POOL, _subsample
 from squidgets3d.events import ControllerSample
 from squidgets3d.matching import MatchWeights, match_curves
 from vr.recording import Recording, read_recording
@@ -104,7 +105,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                     closed=session._closed,
                     weights=MatchWeights.preset("one_stroke"),
                     eye=session._eye,
-                    top_k=1 + session.n_alternates,
+                    top_k=ALTERNATE_POOL,
                 )
                 out["edit_match_alone"].append((time.perf_counter() - t0) * 1e3)
                 session.data.qpos[:] = r.qpos_after  # back to the session's pose

@@ -18,6 +18,7 @@ from squidgets3d.engine._session import DEFAULT_BUTTON_ACTIONS as DEFAULT_BUTTON
 from squidgets3d.engine._session import EYE_MOVE_THRESHOLD as EYE_MOVE_THRESHOLD
 from squidgets3d.engine._session import Session as Session
 from squidgets3d.engine._session import default_eye as default_eye
+from squidgets3d.engine._session import rig_body_attributes as rig_body_attributes
 from squidgets3d.engine._stroke import Stroke as Stroke
 from squidgets3d.engine._stroke import StrokeBuilder as StrokeBuilder
 from squidgets3d.engine._targets import vertex_targets as vertex_targets

@@ -43,6 +43,8 @@ SQUEEZE_RELEASE = 0.4
 # Abstraction curves are recomputed when the head has moved this far [m] from the eye they
 # were computed for (and no stroke or drag is in progress).
 EYE_MOVE_THRESHOLD = 0.10
+# Matches considered when picking the selection and its alternates (see Session._distinct).
+ALTERNATE_POOL = 12
 
 
 @dataclass
@@ -65,6 +67,24 @@ class _Drag:
     qpos_before: np.ndarray
     handle: DragHandle
     last: EditOutcome | None = None
+
+
+def rig_body_attributes(scene: Scene) -> dict[str, list[str]]:
+    """Body name -> attribute names, for bodies that carry a whole rig curve of the scene.
+
+    A rig curve whose points all lie on one body says how that body is meant to be moved
+    (the axe's `axe_handle`: both arms, the spine and the axe), so the abstraction curves on
+    that body (the axe's outlines and edges) get the same attribute set instead of the
+    kinematic-tree rule (which gives a carried prop only its own free joint, and the grips
+    then hold it still). Several such rig curves on one body: the union, in order.
+    """
+    out: dict[str, list[str]] = {}
+    for spec in scene.definition.rig_curves:
+        bodies = {p.body for p in spec.points}
+        if len(bodies) == 1:
+            names = out.setdefault(bodies.pop(), [])
+            names.extend(a for a in spec.attributes if a not in names)
+    return out
 
 
 def default_eye(scene: Scene) -> np.ndarray:
@@ -174,6 +194,7 @@ class Session:
         self._abstraction = bool(abstraction) and curves is None
         self._rig = list(curves) if curves is not None else list(rig_curves(scene))
         self._set_curves(self._rig)
+        self._attribute_overrides = rig_body_attributes(scene)
         unknown = sorted(set(hands).difference(HANDS))
         if unknown or not hands:
             raise InputError(f"hands: unknown {unknown}; known: {list(HANDS)}")
@@ -226,6 +247,7 @@ class Session:
         self.curves: list[SquidgetCurve] = list(curves)
         self.curve_set = CurveSet(self.curves)
         self._closed = [c.closed for c in self.curves]
+        self._bodies = [frozenset(int(b) for b in c.bodies) for c in self.curves]
 
     def _idle(self) -> bool:
         return self._drag is None and not any(b.drawing for b in self._builders.values())
@@ -243,7 +265,10 @@ class Session:
         ):
             return
         mujoco.mj_kinematics(self.model, self.data)
-        new = [*abstraction_curves(self.scene, eye), *self._rig]
+        new = [
+            *abstraction_curves(self.scene, eye, attributes=self._attribute_overrides),
+            *self._rig,
+        ]
         sel = self._selection
         if sel is not None:  # keep the selection (and its alternates) valid across the update
             names = {c.name: i for i, c in enumerate(new)}
@@ -375,7 +400,7 @@ class Session:
 
     def _select(self, stroke: Stroke, preset: str, *, edit: bool) -> EditRecord:
         points = _subsample(stroke.points, self.stroke_points)
-        found = self._match(points, preset, top_k=1 + self.n_alternates)
+        found = self._distinct(self._match(points, preset, top_k=ALTERNATE_POOL))
         q = self.qpos
         if not found:
             self._selection, self._nothing = None, True
@@ -387,6 +412,22 @@ class Session:
         if not edit:
             return self._record(stroke.times[-1], "select", stroke, best, q, q, None)
         return self._apply(stroke.times[-1], "one_stroke", stroke, best)
+
+    def _distinct(self, found: list[CurveMatch]) -> list[CurveMatch]:
+        """The best match, then alternates on other parts of the scene: a match whose bodies
+        overlap those of a better one already kept is dropped (a shank's outline is no real
+        alternative to the leg's rig curve), up to `alternates` of them."""
+        kept: list[CurveMatch] = []
+        covered: set[int] = set()
+        for m in found:
+            bodies = self._bodies[m.index]
+            if kept and bodies & covered:
+                continue
+            kept.append(m)
+            covered |= bodies
+            if len(kept) > self.n_alternates:
+                break
+        return kept
 
     def _manipulate(self, stroke: Stroke, index: int) -> EditRecord:
         points = _subsample(stroke.points, self.stroke_points)

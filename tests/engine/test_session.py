@@ -98,6 +98,22 @@ def test_one_stroke_selects_and_fits() -> None:
     # the matched vertices land within a millimetre or so of the stroke: 0.2 mm measured
     assert np.abs(curve_points(session, "rig:axe_handle") - target).max() < 2 * MM
     assert not np.allclose(now, target, atol=2e-2)
+    # alternates lie on other parts of the scene than the pick and each other
+    bodies = {c.name: set(c.bodies.tolist()) for c in session.curves}
+    seen = set(bodies["rig:axe_handle"])
+    for name, _ in record.alternates:
+        assert not bodies[name] & seen, name
+        seen |= bodies[name]
+
+
+def test_axe_outlines_move_like_the_axe_handle() -> None:
+    """A body carrying a whole rig curve lends its attributes to the outlines on it."""
+    session = new_session()
+    handle = next(c for c in session.curves if c.name == "rig:axe_handle")
+    axe = [c for c in session.curves if c.name.startswith(("silhouette:axe:", "crease:axe:"))]
+    assert axe
+    for curve in axe:
+        assert set(curve.dofs.tolist()) == set(handle.dofs.tolist()), curve.name
 
 
 def test_live_feedback_while_drawing() -> None:

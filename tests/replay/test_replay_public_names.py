@@ -26,6 +26,7 @@ def test_public_names_import() -> None:
                 "DEFAULT_BUTTON_ACTIONS",
                 "EYE_MOVE_THRESHOLD",
                 "default_eye",
+                "rig_body_attributes",
                 "vertex_targets",
             ),
         ),
