@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         labels = [f.removesuffix(".png").replace("_", " ") for f in pictures]
         sheet = save_png(contact_sheet(images, labels, columns=2), args.out / "edits.png")
         print(f"pictures: {sheet} (every edit, before | after) and edit_*.png in {args.out}/")
-    print(f"report: {args.out / 'report.json'} (schema: docs/replay.md)")
+    print("report.json schema: docs/replay.md")
     return 0
 
 
