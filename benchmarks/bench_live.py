@@ -8,7 +8,7 @@
 2. Frame time: `squidgets3d vr --frames N` (EGL surfaceless, overlays drawn, input on its own
    thread) on the null compositor (a fixed 20 frames/s, so at most 50 ms can be waited for).
    Peer: the same scene and overlays rendered offscreen by MuJoCo twice (two eyes) per frame,
-   without OpenXR.
+   without OpenXR, in a process run through Monado's loader (the same Mesa as the view).
 
     python3 benchmarks/bench_live.py [--frames 60] [--eye-size 160] [--drag-steps 60]
 
@@ -18,6 +18,7 @@ Installs nothing: needs Monado (`scripts/install_monado.sh`).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tempfile
 import time
@@ -44,7 +45,7 @@ import scenes  # noqa: E402
 from squidgets3d.engine import Session  # noqa: E402
 from vr import read_recording  # noqa: E402
 from vr._live_overlays import StrokeShadow, snapshot  # noqa: E402
-from vr.monado import MonadoService  # noqa: E402
+from vr.monado import MonadoService, find_monado, run_python_in_runtime  # noqa: E402
 from vr.monado_remote import RemoteDriverClient  # noqa: E402
 
 
@@ -108,7 +109,8 @@ def offscreen_frames(frames: int, eye: int) -> list[float]:
     """Two offscreen renders (the eyes) of the scene with the same overlays, per frame, with
     the headset's render flags (no shadows, reflections or skybox)."""
     from squidgets3d.events import HeadSample, Pose
-    from squidgets3d.rendering import SceneRenderer, _add_overlay
+    from squidgets3d.rendering import SceneRenderer
+    from vr._live_overlays import add_overlay
 
     scene = scenes.load("axe_chopper")
     session = Session(scene)
@@ -128,7 +130,7 @@ def offscreen_frames(frames: int, eye: int) -> list[float]:
         start = time.perf_counter()
         renderer.update_scene(scene.data, camera)
         for overlay in content.overlays:
-            _add_overlay(renderer.scene, overlay)
+            add_overlay(renderer.scene, overlay)
         for flag in off:
             renderer.scene.flags[flag] = 0
         for _eye in range(2):
@@ -143,7 +145,11 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=60)
     parser.add_argument("--eye-size", type=int, default=160)
     parser.add_argument("--drag-steps", type=int, default=60)
+    parser.add_argument("--offscreen-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.offscreen_only:  # the peer, run through Monado's loader: the same Mesa as the view
+        print(json.dumps(offscreen_frames(args.frames, args.eye_size)))
+        return
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         with MonadoService() as service:
@@ -161,6 +167,11 @@ def main() -> None:
         f"  p95 {1e3 * drag['drag_latency_p95']:7.2f} ms  p99 {1e3 * drag['drag_latency_p99']:7.2f}"
         f" ms  (n={drag['drag_updates']})"
     )
+    print(
+        f"  {'  of which the OpenXR poll (all 3 samples)':<46} p50 "
+        f"{1e3 * drag['poll_time_p50']:7.2f} ms  p95 {1e3 * drag['poll_time_p95']:7.2f} ms  "
+        f"p99 {1e3 * drag['poll_time_p99']:7.2f} ms  (n={drag['polls']} polls)"
+    )
     print(line("peer: Session.feed from the recording", peer))
     print(f"Headset frame time ({args.eye_size} px per eye, overlays, null compositor 20 Hz):")
     print(
@@ -169,7 +180,17 @@ def main() -> None:
         f"{1e3 * frames['frame_time_p99']:7.2f} ms  (n={frames['frames']}, "
         f"{frames['rendered']} rendered, {frames['polls']} input polls meanwhile)"
     )
-    offscreen = offscreen_frames(args.frames, args.eye_size)
+    counts = frames["overlays_per_frame"]
+    print(f"  overlays per frame: {min(counts)}..{max(counts)}, median {np.median(counts):.0f}")
+    peer = run_python_in_runtime(
+        [__file__, "--offscreen-only", "--frames", str(args.frames), "--eye-size",
+         str(args.eye_size)],
+        install=find_monado(),
+        timeout=900.0,
+    )  # fmt: skip
+    if peer.returncode != 0:
+        raise SystemExit(f"offscreen peer failed:\n{peer.stderr}")
+    offscreen = json.loads(peer.stdout.strip().splitlines()[-1])
     print(line("peer: 2 offscreen renders, no OpenXR", offscreen))
 
 

@@ -21,14 +21,13 @@ import mujoco
 import numpy as np
 import xr
 
-from squidgets3d.rendering import _add_overlay
-from vr._live_overlays import FrameContent, StrokeShadow, snapshot
-from vr._xr_session import quietly
+from vr._live_overlays import FrameContent, StrokeShadow, add_overlay, snapshot
+from vr._xr_session import describe, quietly
 from vr.coordinates import StagePlacement, openxr_pose_to_world
-from vr.errors import RuntimeLost, VRError
+from vr.errors import RuntimeLost, RuntimeUnavailable, VRError
 from vr.headset import HeadsetView
 from vr.live import InputLoop, LiveFeed, LiveSummary, render_qpos
-from vr.openxr_input import OpenXRInput
+from vr.openxr_input import NO_RUNTIME_MESSAGE, OpenXRInput
 
 logger = logging.getLogger(__name__)
 
@@ -55,18 +54,21 @@ class LiveHeadsetView(HeadsetView):
 
     def _create_session(self) -> None:
         assert self._gl is not None
-        self._instance = xr.create_instance(
-            xr.InstanceCreateInfo(
-                application_info=xr.ApplicationInfo(
-                    application_name="squidgets3d", engine_name="squidgets3d"
-                ),
-                enabled_extension_names=[
-                    xr.KHR_OPENGL_ENABLE_EXTENSION_NAME,
-                    xr.MNDX_EGL_ENABLE_EXTENSION_NAME,
-                    xr.KHR_CONVERT_TIMESPEC_TIME_EXTENSION_NAME,
-                ],
+        try:
+            self._instance = xr.create_instance(
+                xr.InstanceCreateInfo(
+                    application_info=xr.ApplicationInfo(
+                        application_name="squidgets3d", engine_name="squidgets3d"
+                    ),
+                    enabled_extension_names=[
+                        xr.KHR_OPENGL_ENABLE_EXTENSION_NAME,
+                        xr.MNDX_EGL_ENABLE_EXTENSION_NAME,
+                        xr.KHR_CONVERT_TIMESPEC_TIME_EXTENSION_NAME,
+                    ],
+                )
             )
-        )
+        except xr.exception.RuntimeUnavailableError as exc:  # no runtime at all
+            raise RuntimeUnavailable(NO_RUNTIME_MESSAGE.format(detail=describe(exc))) from exc
         system = xr.get_system(
             self._instance, xr.SystemGetInfo(form_factor=xr.FormFactor.HEAD_MOUNTED_DISPLAY)
         )
@@ -118,7 +120,7 @@ class LiveHeadsetView(HeadsetView):
             )  # fmt: skip
             if content is not None:
                 for overlay in content.overlays:
-                    _add_overlay(self._scene, overlay)
+                    add_overlay(self._scene, overlay)
             # Shadows, reflections and the skybox cost 10x the frame time in software GL and
             # are far beyond a 90 Hz budget at headset resolutions: off unless asked for.
             for flag in (
@@ -297,6 +299,7 @@ def run_with_headset(
                 loop.run()  # stop is set: records nothing, but writes the recording's header
             reader.close()
         summary.polls, summary.profile = loop.polls, loop.profile
+        summary.poll_times = loop.poll_times
         summary.lost_reason = summary.lost_reason or loop.lost_reason
         if loop.error is not None:
             raise loop.error

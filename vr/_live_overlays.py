@@ -7,14 +7,19 @@ from a `Session` and the stroke being drawn; the caller holds the engine's lock 
 
 from __future__ import annotations
 
+import itertools
+import logging
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from squidgets3d.engine import Session, StrokeBuilder
 from squidgets3d.events import ControllerSample
-from squidgets3d.rendering import COLOURS, Overlay
+from squidgets3d.rendering import COLOURS, Overlay, _add_overlay
+
+logger = logging.getLogger(__name__)
 
 CURVE_WIDTH = 0.006  # [m]
 DRAWN_POINTS = 24  # curves are drawn with at most this many points (software GL is slow)
@@ -134,3 +139,33 @@ def status_lines(session: Session, frame_note: str = "") -> tuple[str, str]:
         labels.append("frame")
         values.append(frame_note)
     return "\n".join(labels), "\n".join(values)
+
+
+LINE_PIXELS = 2.0  # width of the plain curves, drawn as lines [px]
+
+
+def add_overlay(scene: mujoco.MjvScene, overlay: Overlay) -> None:
+    """Add one overlay to `scene`: thin ones (the plain curves) as GL lines, which cost next to
+    nothing; wide ones (stroke, live match, selection) as tubes (`squidgets3d.rendering`).
+
+    Capsules are expensive in software GL: a thousand of them (every curve of the axe scene)
+    take about 0.4 s per 160 px eye with llvmpipe, the same curves as lines a few ms."""
+    if overlay.width > CURVE_WIDTH or overlay.dots or len(overlay.points) < 2:
+        _add_overlay(scene, overlay)
+        return
+    points = overlay.points
+    if overlay.closed and len(points) > 2:
+        points = np.vstack([points, points[:1]])
+    if scene.ngeom + len(points) - 1 > scene.maxgeom:
+        logger.warning("overlay dropped: the scene holds at most %d geoms", scene.maxgeom)
+        return
+    rgba = np.array([*(c / 255.0 for c in overlay.rgb), overlay.alpha], dtype=np.float32)
+    identity = np.eye(3).ravel()
+    for a, b in itertools.pairwise(points):
+        geom = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(
+            geom, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3), identity, rgba
+        )
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_LINE, LINE_PIXELS, a, b)
+        geom.emission = 1.0
+        scene.ngeom += 1

@@ -86,6 +86,7 @@ class LiveSummary:
     overlays_per_frame: list[int] = field(default_factory=list)
     drag_latencies: list[float] = field(default_factory=list)
     feed_times: list[float] = field(default_factory=list)
+    poll_times: list[float] = field(default_factory=list)
     final_qpos: np.ndarray | None = None
     lost_reason: str | None = None
     error: str | None = None
@@ -95,6 +96,7 @@ class LiveSummary:
         f50, f95, f99 = percentiles(self.frame_times)
         d50, d95, d99 = percentiles(self.drag_latencies)
         e50, e95, _ = percentiles(self.feed_times)
+        o50, o95, o99 = percentiles(self.poll_times)
         return {
             "recording": str(self.recording),
             "profile": self.profile,
@@ -124,6 +126,9 @@ class LiveSummary:
             "feed_time_p50": e50,
             "feed_time_p95": e95,
             "feed_time_max": max(self.feed_times, default=math.nan),
+            "poll_time_p50": o50,
+            "poll_time_p95": o95,
+            "poll_time_p99": o99,
             "final_qpos": None if self.final_qpos is None else self.final_qpos.tolist(),
             "lost_reason": self.lost_reason,
             "error": self.error,
@@ -242,6 +247,7 @@ class InputLoop:
         self.max_polls = max_polls
         self.profile_timeout = profile_timeout
         self.polls = 0
+        self.poll_times: list[float] = []  # [s] OpenXR sync + locate + states, per poll
         self.profile = UNKNOWN_PROFILE
         self.lost_reason: str | None = None
         self.error: BaseException | None = None
@@ -263,6 +269,7 @@ class InputLoop:
                     logger.warning("live input ended: %s", exc)
                     break
                 self.polls += 1
+                self.poll_times.append(time.perf_counter() - polled_at)
                 if self.feed.writer is None:
                     held.append((samples, polled_at))  # type: ignore[arg-type]
                     profile = _profile(self.reader)
@@ -390,6 +397,7 @@ def _run_headless(
             on_ready()
         loop.run()
         summary.polls, summary.profile = loop.polls, loop.profile
+        summary.poll_times = loop.poll_times
         summary.lost_reason = loop.lost_reason or reader.lost_reason
         if loop.error is not None:
             raise loop.error

@@ -24,7 +24,7 @@ from live_session_cli import (
 import scenes
 from squidgets3d.engine import Session
 from vr import read_recording
-from vr.monado import MonadoService
+from vr.monado import MonadoInstall, MonadoService, run_python_in_runtime
 from vr.monado_remote import RemoteDriverClient
 
 pytestmark = pytest.mark.live
@@ -106,3 +106,28 @@ def test_runtime_killed_mid_session_ends_cleanly_with_the_recording_intact(
     assert len(recording.events) == summary["events"] > 3
     assert any(getattr(e, "trigger", 0.0) > 0.8 for e in recording.events)
     print(f"killed mid-stroke: exit {code}, {len(recording.events)} events read back intact")
+
+
+@pytest.mark.parametrize("mode", [("--headless-input",), ("--frames", "5")])
+def test_vr_without_a_runtime_gives_one_clear_message(
+    monado_install: MonadoInstall, tmp_path: Path, mode: tuple[str, ...]
+) -> None:
+    empty = tmp_path / "no-runtime"
+    empty.mkdir()
+    recording = tmp_path / "never.jsonl"
+    done = run_python_in_runtime(
+        ["-m", "squidgets3d", "vr", "--record", str(recording), *mode],
+        install=monado_install,
+        extra_env={
+            "XDG_CONFIG_HOME": str(empty),
+            "XDG_CONFIG_DIRS": str(empty),
+            "XDG_RUNTIME_DIR": str(empty),
+        },
+        timeout=120.0,
+    )
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.startswith("squidgets3d")]
+    assert len(lines) == 1, done.stderr
+    assert "No OpenXR runtime" in lines[0] and "squidgets3d replay" in lines[0], lines[0]
+    assert not recording.exists(), "nothing recorded without a runtime"
