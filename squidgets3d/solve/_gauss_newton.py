@@ -21,13 +21,14 @@ their ranges after every step, so limits hold exactly, not to the QP's tolerance
 from __future__ import annotations
 
 import logging
+import weakref
 from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 from scipy.linalg import lapack
 
-from constraints import EqualityConstraint, InequalityConstraint, JointLimits
+from constraints import EqualityConstraint, InequalityConstraint, JointLimits, Workspace
 from squidgets3d.solve._problem import CurveFitProblem
 from squidgets3d.solve._qp import QPStatus, solve_step
 from squidgets3d.solve._result import FitError, IterationRecord, SolveResult, SolveStatus
@@ -126,6 +127,25 @@ def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
     return reducer @ a, -(reducer @ r), correctable, reducer
 
 
+_LIMIT_BOUNDS: weakref.WeakKeyDictionary[JointLimits, dict[bytes, tuple[np.ndarray, ...]]]
+_LIMIT_BOUNDS = weakref.WeakKeyDictionary()
+
+
+def _limit_bounds(c: JointLimits, ws: Workspace, dofs: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(lower-margin rows, their columns among dofs, upper rows, their columns) of a
+    joint-limit constraint on the free dofs; constant, so kept per (constraint, dofs)."""
+    per = _LIMIT_BOUNDS.setdefault(c, {})
+    key = dofs.tobytes()
+    if key not in per:
+        jac = c.compute_margin_jacobian(ws)[:, dofs]
+        rows = np.flatnonzero(np.any(jac != 0.0, axis=1))
+        cols = np.argmax(np.abs(jac[rows]), axis=1)
+        signs = jac[rows, cols]
+        lo, hi = signs > 0, signs < 0
+        per[key] = (rows[lo], cols[lo], rows[hi], cols[hi])
+    return per[key]
+
+
 def _stack(blocks: list[np.ndarray], columns: int) -> np.ndarray:
     """Rows stacked (no copy for a single block); columns == 0 for vectors."""
     if len(blocks) == 1:
@@ -153,14 +173,7 @@ class Linearizer:
         ]
         # Joint limits of the free dofs become bounds on dq (each margin row is +-1 on one
         # dof): (constraint, its lower-margin rows, their dofs, upper rows, their dofs).
-        self._limit_rows = []
-        for c in active_limits:
-            jac = c.compute_margin_jacobian(self.ws)[:, self.dofs]
-            rows = np.flatnonzero(np.any(jac != 0.0, axis=1))
-            cols = np.argmax(np.abs(jac[rows]), axis=1)
-            signs = jac[rows, cols]
-            lo, hi = signs > 0, signs < 0
-            self._limit_rows.append((c, rows[lo], cols[lo], rows[hi], cols[hi]))
+        self._limit_rows = [(c, *_limit_bounds(c, self.ws, self.dofs)) for c in active_limits]
         self._jac = np.zeros((3 * len(self.bodies), self.ws.nv))  # mj_jac writes row blocks
         self.metric = np.eye(self.dofs.size)  # Cholesky factor of the last step's Hessian
         self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]

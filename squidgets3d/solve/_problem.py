@@ -10,6 +10,7 @@ reported in the violations.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
@@ -22,6 +23,7 @@ from constraints import (
     BoundConstraints,
     ConstraintSet,
     EqualityConstraint,
+    MjcfEquality,
     NonPenetration,
     PlausibilityConstraint,
     StaticBalance,
@@ -105,11 +107,24 @@ def _start_pose(scene: Scene, q0: npt.ArrayLike | None) -> np.ndarray:
     return q
 
 
+# Whether an MJCF equality sees a set of dofs depends on the kinematic tree only, and
+# those constraints are shared per model (constraints._set): remembered per (object, dofs).
+_RELEVANT: weakref.WeakKeyDictionary[PlausibilityConstraint, dict[bytes, bool]]
+_RELEVANT = weakref.WeakKeyDictionary()
+
+
 def _relevant(c: PlausibilityConstraint, bound: BoundConstraints, dofs: np.ndarray) -> bool:
     if isinstance(c, NonPenetration | StaticBalance) or not isinstance(c, EqualityConstraint):
         return True  # contact sets change; COM and limits are cheap
+    shared = isinstance(c, MjcfEquality)
+    key = dofs.tobytes()
+    if shared and key in _RELEVANT.get(c, {}):
+        return _RELEVANT[c][key]
     jac = c.compute_jacobian(bound.workspace)
-    return bool(jac.size) and bool(np.any(jac[:, dofs] != 0.0))
+    out = bool(jac.size) and bool(np.any(jac[:, dofs] != 0.0))
+    if shared:
+        _RELEVANT.setdefault(c, {})[key] = out
+    return out
 
 
 def build_curve_fit(
