@@ -120,7 +120,8 @@ def latency(trials: list[Trial], repeats: int) -> str:
         cases[-1] = (*cases[-1][:3], group[0].eye)
         del target
     weights = MatchWeights.preset("one_stroke")
-    one, hundred, hundred_all = [], [], []
+    one, hundred, hundred_all, peer = [], [], [], []
+    nearest = BASELINES["nearest"]
     for stroke, curves, closed, eye in cases:
         target_index = int(
             np.argmin([np.linalg.norm(c.mean(axis=0) - stroke.mean(axis=0)) for c in curves])
@@ -141,11 +142,15 @@ def latency(trials: list[Trial], repeats: int) -> str:
             t0 = time.perf_counter()
             match_curves(stroke, curves, closed=closed, weights=weights, eye=eye)
             hundred_all.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            nearest(stroke, curves, closed)
+            peer.append(time.perf_counter() - t0)
     lines.append(f"| 1 stroke (100 pts) vs 1 curve (200 pts) | {_percentiles(one)} |")
     lines.append(f"| vs 100 curves, best match only (top_k=1) | {_percentiles(hundred)} |")
     lines.append(
         f"| vs 100 curves, every match under the threshold | {_percentiles(hundred_all)} |"
     )
+    lines.append(f"| peer: nearest-curve baseline vs 100 curves | {_percentiles(peer)} |")
     return "\n".join(lines)
 
 

@@ -143,14 +143,16 @@ _PRESETS: dict[str, MatchWeights] = {
         corner=2.0, translation=2.0, rotation=0.3, shape=6.0, residual=1.0, max_energy=10.0
     ),
     # Select-then-drag: a quick, coarse selection stroke close to the curve; its shape is
-    # sloppy (fast strokes), so residual, shape and corners count less and space a lot.
+    # sloppy (fast strokes), so residual, shape and corners count less than for one_stroke and
+    # space leads as much (on the calibrated benchmark, seed 1, spatial distractors: 89 % at
+    # translation 50, 93 % at 150); rejection about 20 cm off; 3 cm click radius.
     "drag": MatchWeights(
         corner=0.5,
-        translation=50.0,
+        translation=150.0,
         rotation=1.5,
-        shape=2.0,
-        residual=0.3,
-        max_energy=25.0,
+        shape=1.0,
+        residual=0.1,
+        max_energy=30.0,
         click_radius=0.03,
     ),
 }
