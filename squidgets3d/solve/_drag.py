@@ -22,6 +22,7 @@ from squidgets3d.solve._problem import DEFAULT_REGULARIZATION, ConstraintsArg, b
 from squidgets3d.solve._result import SolveResult
 
 DEFAULT_ITERS_PER_UPDATE = 4
+_EYE = np.eye(3)
 
 
 class DragSolver:
@@ -64,6 +65,7 @@ class DragSolver:
         self.grab_points = curve.world_points(ws.data)[problem.point_index].copy()
         self.problem = problem.with_targets(self.grab_points)
         self.grab_points.setflags(write=False)
+        self._centroid = self.grab_points.mean(axis=0)
         self.q = self.problem.reference.copy()
         self.iters_per_update = int(iters_per_update)
         self.tol = float(tol)
@@ -91,10 +93,10 @@ class DragSolver:
         """One frame of a rigid drag: grabbed points rotated (3, 3) about `pivot` (3,) [m]
         (default: their centroid) and translated (3,) [m], all in the world frame."""
         rot = np.asarray(rotation, dtype=float)
-        if rot.shape != (3, 3) or not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6):
+        if rot.shape != (3, 3) or not float(np.abs(rot @ rot.T - _EYE).max()) <= 1e-6:
             raise InputError(f"rotation: expected a (3, 3) rotation matrix, got {rot.shape}")
         t = np.asarray(translation, dtype=float).reshape(-1)
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise InputError(f"translation: expected 3 finite numbers, got {translation!r}")
-        c = self.grab_points.mean(axis=0) if pivot is None else np.asarray(pivot, dtype=float)
+        c = self._centroid if pivot is None else np.asarray(pivot, dtype=float)
         return self.update((self.grab_points - c) @ rot.T + c + t)

@@ -48,6 +48,7 @@ CORRECTION_ITERS = 3
 RANK_RTOL = 1e-4
 CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows to RANK_RTOL
 STALL_RTOL = 1e-3  # a step changing the merit by less than this (relative) ends it
+MODEL_RTOL = 1e-4  # an interior step whose decrease the model predicted this well ends it
 MIN_STEP = 1e-5  # [rad or m] steps (or trust boxes) below this end the iterations
 
 
@@ -176,6 +177,7 @@ class Linearizer:
         self._limit_rows = [(c, *_limit_bounds(c, self.ws, self.dofs)) for c in active_limits]
         self._jac = np.zeros((3 * len(self.bodies), self.ws.nv))  # mj_jac writes row blocks
         self.metric = np.eye(self.dofs.size)  # Cholesky factor of the last step's Hessian
+        self.predicted = 0.0  # the last step's model decrease
         self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
 
@@ -286,7 +288,10 @@ class Linearizer:
         grad = pt.jf.T @ pt.e + lam * pt.pull
         lower, upper, g, h = pt.box(radius)
         self.metric, _ = lapack.dpotrf(hess, lower=1, clean=1)  # for `_correct`
-        return solve_step(hess, grad, pt.a, pt.b, g, h, lower, upper)
+        dq, status = solve_step(hess, grad, pt.a, pt.b, g, h, lower, upper)
+        # the model's decrease of fit + pull for this step
+        self.predicted = -float(grad @ dq + 0.5 * dq @ hess @ dq) if dq is not None else 0.0
+        return dq, status
 
     def projection_step(self, pt: _Point, radius: float) -> np.ndarray | None:
         n = self.dofs.size
@@ -502,7 +507,15 @@ def iterate(
             pt = new
             if step >= 0.9 * radius:
                 radius = min(2.0 * radius, MAX_RADIUS)
-            if step < MIN_STEP or decrease < STALL_RTOL * pt.merit + 1e-14:
+            # Stationary: the step changed little, or it was an interior step the model
+            # predicted to within MODEL_RTOL of the merit (the model is exact there, so
+            # its minimiser, where we now are, is the optimum up to that much).
+            exact = (
+                qp == "ok"
+                and step < 0.9 * trust
+                and abs(decrease - lin.predicted) < MODEL_RTOL * pt.merit
+            )
+            if step < MIN_STEP or decrease < STALL_RTOL * pt.merit + 1e-14 or exact:
                 status = "stationary"
                 break
         else:
