@@ -129,7 +129,7 @@ def _upright(ctx: Context, degrees: float = -6.0) -> np.ndarray:
 def demo_chop(ctx: Context) -> str:
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     ctx.take.wait(0.4)
-    _axe_onto_log(ctx, silhouette=False)
+    _axe_onto_log(ctx, silhouette=True)
     ctx.take.wait(0.5)
     _arm_elbow_out(ctx)
     ctx.take.wait(0.5)
@@ -137,13 +137,13 @@ def demo_chop(ctx: Context) -> str:
     ctx.take.wait(0.4)
     ctx.expect.update(
         kinds=["one_stroke", "one_stroke", "one_stroke"],
-        curves=["rig:axe_handle", "rig:right_arm", "rig:line_of_action"],
+        curves=["silhouette:axe:0", "rig:right_arm", "rig:line_of_action"],
     )
     return (
-        "Demo: from stance, a one-stroke over the axe drawn 9 cm further out brings the blade "
-        "edge onto the log's top; then the right arm is drawn with its elbow swung 30 "
-        "degrees up and out (as far as the grips allow); then the line "
-        "of action 6 degrees more upright. Grips and feet hold throughout."
+        "Demo: from stance, a one-stroke over the axe's silhouette drawn 9 cm further out "
+        "brings the blade edge onto the centre of the log's top; then the right arm is drawn "
+        "with its elbow swung 30 degrees up and out (as far as the grips allow); then the "
+        "line of action 6 degrees more upright. Grips and feet hold throughout."
     )
 
 

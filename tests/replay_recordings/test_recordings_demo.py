@@ -18,7 +18,6 @@ def test_demo_blade_on_log_and_pose_plausible() -> None:
     rep = replay("demo_chop")
     rep.require_constrained_solve()
     blade = rep.site("axe_blade_edge", rep.edits[0].qpos_after)
-    log = rep.site("log_top_centre")
-    assert abs(blade[2] - log[2]) < 0.01
-    assert np.linalg.norm(blade[:2] - log[:2]) < 0.12  # on the log's top (radius 12 cm)
-    check_plausible(rep)
+    assert np.linalg.norm(blade - np.array(rep.expect["blade_target"])) < 0.01, blade
+    assert -1e-3 < blade[2] - rep.site("log_top_centre")[2] < 0.01
+    check_plausible(rep)  # grips within 1 mm, feet within 1 mm at the end of the story

@@ -3,30 +3,19 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from bundled_replay import check_plausible, check_selection, replay
 
 
-def test_one_stroke_over_axe_silhouette_selects_it() -> None:
+def test_one_stroke_axe_silhouette_puts_blade_on_log_top_centre() -> None:
     rep = replay("one_stroke_axe_onto_log")
     check_selection(rep)
     rep.require_constrained_solve()
-    check_plausible(rep)  # whatever the edit did, hands stay on the axe and feet planted
-
-
-@pytest.mark.xfail(
-    reason="abstraction curves of the axe carry only the axe's free joint as attributes; "
-    "with the grips on the solve cannot move it (fit error ~9 cm): the curve needs the arms "
-    "and spine in its attribute set, like rig:axe_handle",
-    strict=False,
-)
-def test_one_stroke_axe_blade_lands_on_log_top_centre() -> None:
-    rep = replay("one_stroke_axe_onto_log")
-    rep.require_constrained_solve()
     blade = rep.site("axe_blade_edge")
-    target = np.array(rep.expect["blade_target"])
-    assert abs(blade[2] - target[2]) < 0.01  # on the log's top within 1 cm
-    assert np.linalg.norm(blade - target) < 0.03, blade
+    target = np.array(rep.expect["blade_target"])  # the log top's centre, at blade height
+    log_top = rep.site("log_top_centre")[2]
+    assert np.linalg.norm(blade - target) < 0.01, blade
+    assert -1e-3 < blade[2] - log_top < 0.01  # on the top surface, not in it
+    check_plausible(rep)
 
 
 def test_select_manipulate_arm_moves_elbow_towards_stroke() -> None:
