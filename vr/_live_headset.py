@@ -108,9 +108,9 @@ class LiveHeadsetView(HeadsetView):
     ) -> None:
         assert self._mjr is not None and self._scene is not None
         eye = openxr_pose_to_world(position, orientation_xyzw, self.placement)
-        rotation = np.empty(9)
-        mujoco.mju_quat2Mat(rotation, np.asarray(eye.orientation, dtype=float))
-        rotation = rotation.reshape(3, 3)
+        flat = np.empty(9)
+        mujoco.mju_quat2Mat(flat, np.asarray(eye.orientation, dtype=float))
+        rotation = flat.reshape(3, 3)
         forward, up = rotation @ (0.0, 1.0, 0.0), rotation @ (0.0, 0.0, 1.0)
         content = self._frame_content
         if not self._scene_ready:  # once per frame: both eyes see the same geoms
@@ -286,8 +286,8 @@ def run_with_headset(
                 summary.frames += 1
                 summary.rendered += int(rendered)
                 summary.frame_times.append(time.perf_counter() - begin)
-                content = view.last_content
-                summary.overlays_per_frame.append(0 if content is None else len(content.overlays))
+                shown = view.last_content
+                summary.overlays_per_frame.append(0 if shown is None else len(shown.overlays))
                 if summary.frames % 10 == 0:
                     times = summary.frame_times[-30:]
                     note[0] = f"{1000 * float(np.median(times)):.0f} ms"

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from squidgets3d.curves import SquidgetCurve
 from squidgets3d.engine import Session, StrokeBuilder
 from squidgets3d.events import ControllerSample
 from squidgets3d.rendering import COLOURS, Overlay, _add_overlay
@@ -73,7 +74,7 @@ def snapshot(
 ) -> FrameContent:
     """The frame content of `session` now (call with the engine's lock held)."""
     feedback = session.feedback
-    by_name: Mapping[str, object] = {c.name: c for c in session.curves}
+    by_name: Mapping[str, SquidgetCurve] = {c.name: c for c in session.curves}
     overlays: list[Overlay] = []
     if show_curves:
         for curve in session.curves:
@@ -87,29 +88,29 @@ def snapshot(
                 )
             )
     for name in feedback.alternates:
-        curve = by_name.get(name)
-        if curve is not None:
+        alternate = by_name.get(name)
+        if alternate is not None:
             overlays.append(
                 Overlay(
-                    curve.world_points(session.data),  # type: ignore[attr-defined]
+                    alternate.world_points(session.data),
                     rgb=COLOURS["selected"],
                     width=CURVE_WIDTH * 1.5,
-                    closed=curve.closed,  # type: ignore[attr-defined]
+                    closed=alternate.closed,
                     alpha=0.4,
                 )
             )
-    for name, width, colour in (
+    for wanted, width, colour in (
         (feedback.live_curve, HIGHLIGHT_WIDTH, COLOURS["stroke"]),
         (feedback.selected, HIGHLIGHT_WIDTH, COLOURS["selected"]),
     ):
-        curve = by_name.get(name) if name else None
-        if curve is not None:
+        highlighted = by_name.get(wanted) if wanted else None
+        if highlighted is not None:
             overlays.append(
                 Overlay(
-                    curve.world_points(session.data),  # type: ignore[attr-defined]
+                    highlighted.world_points(session.data),
                     rgb=colour,
                     width=width,
-                    closed=curve.closed,  # type: ignore[attr-defined]
+                    closed=highlighted.closed,
                 )
             )
     for points in shadow.drawing():

@@ -35,6 +35,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from scenes import Scene
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample
@@ -304,7 +305,7 @@ class InputLoop:
 
 
 def run_live(
-    scene: object,
+    scene: Scene,
     scene_name: str,
     *,
     recording: Path | None = None,
