@@ -90,6 +90,7 @@ class MjcfEquality(EqualityConstraint):
         )
         self._mine = np.zeros(max(int(model.neq), 1), dtype=bool)
         self._mine[self.eq_ids] = True
+        self._row_cache: dict[bytes, np.ndarray] = {}
         self.position_rows = {
             int(i): _POSITION_ROWS.get(int(model.eq_type[i]), 0) for i in self.eq_ids
         }
@@ -97,8 +98,13 @@ class MjcfEquality(EqualityConstraint):
     def _rows(self, ws: Workspace) -> np.ndarray:
         """Indices of this constraint's rows among the workspace's `efc` rows (MuJoCo puts
         the `ne` equality rows first)."""
-        d = ws.data
-        return np.flatnonzero(self._mine[d.efc_id[: d.ne]])
+        key = ws.data.efc_id[: ws.data.ne].tobytes()  # which equality each row belongs to
+        rows = self._row_cache.get(key)
+        if rows is None:
+            if len(self._row_cache) > 64:
+                self._row_cache.clear()
+            rows = self._row_cache[key] = np.flatnonzero(self._mine[ws.data.efc_id[: ws.data.ne]])
+        return rows
 
     def compute_error(self, ws: Workspace) -> np.ndarray:
         return ws.data.efc_pos[self._rows(ws)]

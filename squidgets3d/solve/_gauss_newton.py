@@ -20,6 +20,7 @@ their ranges after every step, so limits hold exactly, not to the QP's tolerance
 
 from __future__ import annotations
 
+import functools
 import logging
 import weakref
 from dataclasses import dataclass, replace
@@ -44,8 +45,9 @@ MAX_RADIUS = 0.5
 PROJECTION_TOL = 1e-6  # equality rows after the final projection [m or rad]
 CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalised mid-solve
 PROJECTION_ITERS = 10
-CORRECTION_ITERS = 3
+CORRECTION_ITERS = 2
 RANK_RTOL = 1e-4
+TINY_RESIDUAL = 1e-9  # [m or rad] far below every tolerance: no row reduction to judge it
 CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows to RANK_RTOL
 STALL_RTOL = 1e-3  # a step changing the merit by less than this (relative) ends it
 MODEL_RTOL = 1e-4  # an interior step whose decrease the model predicted this well ends it
@@ -62,11 +64,8 @@ class _Point:
     e: np.ndarray  # (3k,) sqrt(w) (p - t)
     jf: np.ndarray  # (3k, a)
     pull: np.ndarray  # (a,) d(q0, q)
-    a: np.ndarray  # (me, a) independent equality rows (reduced by SVD), orthonormal
-    b: np.ndarray  # (me,) their right-hand side: a dq = b removes the residual
-    reducer: np.ndarray  # (me, m): a = reducer @ A, b = -reducer @ r
+    rows: np.ndarray  # (m, a) all equality rows on the free dofs
     r: np.ndarray  # (m,) all equality residuals [m or rad]
-    correctable: float  # largest residual the free dofs can remove (its part in range(A))
     g: np.ndarray  # (mi, a) inequality rows other than the joint limits
     h: np.ndarray  # (mi,)
     lower: np.ndarray  # (a,) joint limits as bounds on dq: lower <= dq <= upper
@@ -75,10 +74,28 @@ class _Point:
     penalty: float  # constraint part of the merit
     merit: float
 
+    @functools.cached_property
+    def _reduced(self) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+        return _reduce(self.rows, self.r)  # only when a step or the residual needs it
+
+    @property
+    def a(self) -> np.ndarray:
+        """(me, a) independent equality rows (orthonormal), see `_reduce`."""
+        return self._reduced[0]
+
+    @property
+    def b(self) -> np.ndarray:
+        """(me,) their right-hand side: a dq = b removes the residual."""
+        return self._reduced[1]
+
     @property
     def equality_residual(self) -> float:
-        """Largest equality residual the free dofs can act on [m or rad]."""
-        return self.correctable
+        """Largest equality residual the free dofs can act on [m or rad] (a tiny residual
+        is reported by its 2-norm, an upper bound, without reducing the rows)."""
+        if self.r.size == 0:
+            return 0.0
+        bound = float(np.sqrt(self.r @ self.r))
+        return bound if bound <= TINY_RESIDUAL else self._reduced[2]
 
     @property
     def inequality_violation(self) -> float:
@@ -175,6 +192,7 @@ class Linearizer:
         # Joint limits of the free dofs become bounds on dq (each margin row is +-1 on one
         # dof): (constraint, its lower-margin rows, their dofs, upper rows, their dofs).
         self._limit_rows = [(c, *_limit_bounds(c, self.ws, self.dofs)) for c in active_limits]
+        self._unbounded = (np.full(self.dofs.size, -np.inf), np.full(self.dofs.size, np.inf))
         self._jac = np.zeros((3 * len(self.bodies), self.ws.nv))  # mj_jac writes row blocks
         self.metric = np.eye(self.dofs.size)  # Cholesky factor of the last step's Hessian
         self.predicted = 0.0  # the last step's model decrease
@@ -205,8 +223,8 @@ class Linearizer:
         r = _stack(r_rows, 0)
         a = _stack(a_rows, dofs.size)
         penalty = float(np.maximum(np.abs(r) - CORRECTION_TOL, 0.0).sum()) if r.size else 0.0
-        lower = np.full(dofs.size, -np.inf)
-        upper = np.full(dofs.size, np.inf)
+        lower = self._unbounded[0].copy()
+        upper = self._unbounded[1].copy()
         limit_violation = 0.0
         for c, lo_rows, lo_cols, hi_rows, hi_cols in self._limit_rows:
             margin = c.compute_margin(ws)
@@ -225,7 +243,6 @@ class Linearizer:
         g = _stack(g_rows, dofs.size)
         h = _stack(h_rows, 0)
         # Rows the free dofs cannot change are dropped; so are inequalities out of reach.
-        a_red, b_red, correctable, reducer = _reduce(a, r)
         if g.shape[0]:
             reach = np.abs(g).sum(axis=1)
             keep = (reach > 0.0) & (h < reach * radius_max * 2.0)
@@ -238,11 +255,8 @@ class Linearizer:
             e,
             jf,
             pull,
-            a_red,
-            b_red,
-            reducer,
+            a,
             r,
-            correctable,
             g,
             h,
             lower,
@@ -279,7 +293,10 @@ class Linearizer:
             + 0.5 * self.p.regularization * float(pt.pull @ pt.pull)
             + PENALTY * pt.penalty
         )
-        return replace(pt, distances=np.linalg.norm(diff, axis=1), e=e, merit=merit)
+        new = replace(pt, distances=np.linalg.norm(diff, axis=1), e=e, merit=merit)
+        if "_reduced" in pt.__dict__:  # same pose, same rows: keep the reduction
+            new.__dict__["_reduced"] = pt.__dict__["_reduced"]
+        return new
 
     def step(self, pt: _Point, radius: float) -> tuple[np.ndarray | None, QPStatus]:
         lam = self.p.regularization
