@@ -26,6 +26,7 @@ import dataclasses
 import datetime as _dt
 import logging
 import math
+import queue
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -38,7 +39,7 @@ import numpy as np
 from scenes import Scene
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
-from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample
+from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample, InputEvent
 from vr.coordinates import StagePlacement
 from vr.errors import RecordingError, RuntimeLost, VRError
 from vr.openxr_input import OpenXRInput
@@ -139,8 +140,12 @@ class LiveSummary:
 class LiveFeed:
     """Rebases, records and feeds live samples; the one path from OpenXR to the engine.
 
-    `open(profile, meta)` creates the recording; `handle(samples, polled_at)` writes each
-    sample and feeds the same object to the session, under `lock`.
+    `open(profile, meta)` creates the recording and starts the engine thread;
+    `handle(samples, polled_at)` (the input thread) rebases each sample, writes it and queues
+    the same object for the engine thread, which feeds it to the session under `lock`, in
+    order. Polling never waits for the engine: a slow step (a solve, new abstraction curves
+    for a new eye) delays edits, never the samples read. `close()` feeds what is queued, then
+    stops the engine thread and closes the recording.
     """
 
     def __init__(
@@ -166,7 +171,10 @@ class LiveFeed:
         self.drag_latencies: list[float] = []
         self.feed_times: list[float] = []
         self.records: list[EditRecord] = []
-        self.listeners: list[Callable[[Event], None]] = []
+        self.listeners: list[Callable[[InputEvent], None]] = []
+        self.error: BaseException | None = None
+        self._queue: queue.SimpleQueue[tuple[InputEvent, float] | None] = queue.SimpleQueue()
+        self._engine: threading.Thread | None = None
 
     def open(self, profile: str, meta: dict[str, object]) -> None:
         self.recording.parent.mkdir(parents=True, exist_ok=True)
@@ -175,44 +183,66 @@ class LiveFeed:
         )
         self.writer = RecordingWriter(self.recording, header)
         logger.info("recording the live session to %s", self.recording)
+        self._engine = threading.Thread(
+            target=self._run_engine, name="squidgets3d-live-engine", daemon=True
+        )
+        self._engine.start()
 
-    def handle(self, samples: Sequence[Event], polled_at: float) -> list[EditRecord]:
-        """Record and feed one poll's samples; returns the records they completed."""
+    def handle(self, samples: Sequence[Event], polled_at: float) -> None:
+        """Record one poll's samples and queue them for the engine (raises what the engine
+        thread raised, if it failed)."""
         if self.writer is None:
             raise VRError("LiveFeed.handle before open()")
-        out: list[EditRecord] = []
+        if self.error is not None:
+            raise self.error
         for raw in samples:
             if self.t0 is None:
                 self.t0 = raw.time
                 if self.workflow is not None:
-                    self._write_and_feed(ActionEvent(0.0, "set_workflow", self.workflow))  # type: ignore[arg-type]
-            event = dataclasses.replace(raw, time=raw.time - self.t0)
-            self.writer.write(event)
-            self.events += 1
-            with self.lock:
-                start = time.perf_counter()
-                records = self.session.feed(event)
-                done = time.perf_counter()
-                dragging = self.session.feedback.dragging
-                for listener in self.listeners:
-                    listener(event)
-            self.feed_times.append(done - start)
-            if dragging and isinstance(event, ControllerSample) and event.squeeze > 0.4:
-                self.drag_latencies.append(done - polled_at)
-            out.extend(records)
-        self.records.extend(out)
-        for record in out:
-            logger.info("edit: %s %s", record.kind, record.curve)
-        return out
+                    self._record(ActionEvent(0.0, "set_workflow", self.workflow), polled_at)  # type: ignore[arg-type]
+            self._record(dataclasses.replace(raw, time=raw.time - self.t0), polled_at)
 
-    def _write_and_feed(self, event: ActionEvent) -> None:
+    def _record(self, event: InputEvent, polled_at: float) -> None:
         assert self.writer is not None
         self.writer.write(event)
         self.events += 1
+        self._queue.put((event, polled_at))
+
+    def _run_engine(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self.error is not None:
+                continue  # drain: the session stopped at the event that failed
+            event, polled_at = item
+            try:
+                self._apply(event, polled_at)
+            except BaseException as exc:
+                self.error = exc
+                logger.debug("the engine failed on %r", event, exc_info=True)
+
+    def _apply(self, event: InputEvent, polled_at: float) -> None:
         with self.lock:
-            self.records.extend(self.session.feed(event))
+            start = time.perf_counter()
+            records = self.session.feed(event)
+            done = time.perf_counter()
+            dragging = self.session.feedback.dragging
+            for listener in self.listeners:
+                listener(event)
+        self.feed_times.append(done - start)
+        if dragging and isinstance(event, ControllerSample) and event.squeeze > 0.4:
+            self.drag_latencies.append(done - polled_at)
+        self.records.extend(records)
+        for record in records:
+            logger.info("edit: %s %s", record.kind, record.curve)
 
     def close(self) -> None:
+        """Feed everything queued, stop the engine thread, close the recording."""
+        if self._engine is not None:
+            self._queue.put(None)
+            self._engine.join()
+            self._engine = None
         if self.writer is not None:
             self.writer.close()
 
@@ -377,6 +407,8 @@ def run_live(
         summary.feed_times = list(feed.feed_times)
         with feed.lock:
             summary.final_qpos = np.array(session.data.qpos)
+    if feed.error is not None:  # the engine failed: the recording holds what led to it
+        raise feed.error
     return summary
 
 
