@@ -15,8 +15,8 @@ import numpy as np
 
 from squidgets3d.matching._rigid import cross, rotation_angle, rotations_from_covariances
 
-ICP_ITERATIONS = 6
-_POINT_TO_POINT = 2
+ICP_ITERATIONS = 5
+_POINT_TO_POINT = 1
 _DAMPING = 1e-3
 # Point-to-line steps are stretched by this factor: sliding along a curve converges
 # linearly (about 0.6 per step) as only the curvature constrains it.
