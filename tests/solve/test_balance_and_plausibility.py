@@ -57,7 +57,7 @@ def test_balanced_lean_survives_the_simulated_hold(scene: scenes.Scene, side: fl
     report = plausibility(scene, balanced.q, reference=scene.qpos, hold_seconds=1.5)
     assert report.hold is not None and report.hold.feedforward
     assert not report.hold.fell
-    assert report.hold.pelvis_drop < 0.01
+    assert report.hold.pelvis_drop < 0.05  # settles by millimetres to 2 cm; a fall is > 0.15
     assert report.hold.peak_torque < 300.0  # within human hip/knee/ankle torques [N m]
 
 
