@@ -18,6 +18,8 @@ Peers, in the same run on the same inputs:
 * edit with the unconstrained solve: the same recording through a Session whose editor is
   `ConstrainedEditor(constraints="none")` (the same Gauss-Newton solve without grips, feet,
   limits, clearance or balance);
+* the solve alone on each edit's own targets, constrained (the default editor) and
+  unconstrained (the same edit, same start pose, same targets);
 * matching alone: `match_curves` of the completed stroke (128 points, best `ALTERNATE_POOL`),
   as the edit runs it.
 
@@ -34,7 +36,7 @@ import mujoco
 import numpy as np
 
 import scenes
-from squidgets3d.engine import ConstrainedEditor, Session
+from squidgets3d.engine import ConstrainedEditor, Session, vertex_targets
 from squidgets3d.engine._session import ALTERNATE_POOL, _subsample
 from squidgets3d.events import ControllerSample
 from squidgets3d.matching import MatchWeights, match_curves
@@ -60,6 +62,12 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
         "live_match_alone": [],
         "edit": [],
         "edit_match_alone": [],
+        "solve_constrained": [],
+        "solve_unconstrained": [],
+    }
+    peers = {
+        "solve_constrained": ConstrainedEditor(),
+        "solve_unconstrained": ConstrainedEditor(constraints="none"),
     }
     for event in rec.events:
         drawing = isinstance(event, ControllerSample) and any(
@@ -108,6 +116,22 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                     top_k=ALTERNATE_POOL,
                 )
                 out["edit_match_alone"].append((time.perf_counter() - t0) * 1e3)
+                # the solve alone on the edit's own targets, with and without constraints
+                sel = session._selection
+                if sel is not None and not r.stroke.click:
+                    curve = session.curves[sel.index]
+                    m = sel.match
+                    points, targets = vertex_targets(
+                        curve.world_points(session.data),
+                        curve.closed,
+                        m.curve_params,
+                        m.curve_points,
+                        m.stroke_points,
+                    )
+                    for key, peer in peers.items():
+                        t0 = time.perf_counter()
+                        peer.edit(session.scene, r.qpos_before, curve, points, targets)
+                        out[key].append((time.perf_counter() - t0) * 1e3)
                 session.data.qpos[:] = r.qpos_after  # back to the session's pose
                 mujoco.mj_forward(session.model, session.data)
     return out
@@ -151,6 +175,8 @@ def main() -> None:
     print(row("one-stroke edit (constrained, default)", c["edit"]))
     print(row("  peer: same edit, unconstrained solve", u["edit"]))
     print(row("  peer: match_curves of the stroke alone", c["edit_match_alone"]))
+    print(row("  its solve alone, constrained", c["solve_constrained"]))
+    print(row("  peer: its solve alone, unconstrained", c["solve_unconstrained"]))
 
 
 if __name__ == "__main__":
