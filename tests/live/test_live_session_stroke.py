@@ -8,13 +8,17 @@ recorded it.
 
 from __future__ import annotations
 
+import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from live_session_cli import (
+    HOLD,
     axe_handle_stroke,
     draw_stroke,
+    near,
     put_head,
     recorded_lines,
     remote_controller,
@@ -131,3 +135,45 @@ def test_vr_without_a_runtime_gives_one_clear_message(
     assert len(lines) == 1, done.stderr
     assert "No OpenXR runtime" in lines[0] and "squidgets3d replay" in lines[0], lines[0]
     assert not recording.exists(), "nothing recorded without a runtime"
+
+
+def test_tracking_lost_mid_stroke_is_handled_by_the_engine(
+    monado: MonadoService, tmp_path: Path
+) -> None:
+    stroke = axe_handle_stroke(offset=(0.0, 0.0, 0.06))
+    vr = start_vr(monado, tmp_path, "--headless-input")
+    with RemoteDriverClient(monado.port) as remote:
+        put_head(remote)
+        vr.wait_live()
+        half = len(stroke) // 2
+        remote.send_controller("right", remote_controller(stroke[0]))
+        for point in stroke[:half]:
+            remote.send_controller("right", remote_controller(point, trigger=0.9))
+            time.sleep(HOLD)
+        vr.wait_recorded(
+            "the first half", lambda e: near(e, stroke[half - 1]) and e["trigger"] > 0.8
+        )
+        lost = remote_controller(stroke[half - 1], trigger=0.9)
+        remote.send_controller("right", replace(lost, active=False))  # tracking lost, held
+        vr.wait_recorded("tracking lost", lambda e: e.get("hand") == "right" and not e["valid"])
+        time.sleep(0.5)  # longer than the engine's 0.25 s: it ends the stroke
+        remote.send_controller("right", remote_controller(stroke[-1], trigger=0.0))
+        vr.wait_recorded("tracked again", lambda e: near(e, stroke[-1]) and e["valid"])
+    code, _out, err, summary = vr.finish()
+    assert code == 0, err
+    assert summary is not None and summary["error"] is None
+    session, records = replay(vr.recording)
+    assert [(r.kind, r.curve) for r in records] == [
+        (r["kind"], r["curve"]) for r in summary["records"]
+    ]
+    strokes = [r.stroke for r in records if r.stroke is not None]
+    assert len(strokes) == 1, strokes
+    # Monado reports a lost (inactive) controller's trigger as 0 too, so the engine may see
+    # the release first; either way the stroke ends at the last tracked point, and nothing
+    # drawn while untracked enters it.
+    assert strokes[0].end in ("tracking_lost", "released"), strokes[0].end
+    np.testing.assert_allclose(strokes[0].points[-1], stroke[half - 1], atol=1e-3)
+    events = read_recording(vr.recording).events
+    untracked = [e for e in events if not getattr(e, "tracking_valid", True)]
+    assert untracked, "the recording holds the untracked samples"
+    assert np.array_equal(session.qpos, np.asarray(summary["final_qpos"]))
