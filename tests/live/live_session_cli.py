@@ -165,3 +165,28 @@ def axe_handle_stroke(offset=(0.0, 0.0, 0.06), n: int = 30) -> np.ndarray:
     knob = scene.data.site("axe_knob_end").xpos.copy()
     head = scene.data.site("axe_head_centre").xpos.copy()
     return np.linspace(knob, head, n) + np.asarray(offset, dtype=float)
+
+
+def axe_head_stroke(offset=(0.0, 0.0, 0.0), n: int = 30) -> tuple[np.ndarray, str]:
+    """World points (n, 3) along the axe head's silhouette seen from `HEAD_WORLD` (the
+    `abstraction_curves` silhouette of the axe nearest its head centre, the part within 15 cm
+    of it), moved by `offset` [m], and that curve's name."""
+    import scenes
+    from squidgets3d.curves import abstraction_curves
+
+    scene = scenes.load("axe_chopper")
+    centre = scene.data.site("axe_head_centre").xpos.copy()
+    curves = [
+        c for c in abstraction_curves(scene, HEAD_WORLD) if c.name.startswith("silhouette:axe")
+    ]
+
+    def spread(curve) -> float:
+        return float(np.mean(np.linalg.norm(curve.world_points(scene.data) - centre, axis=1)))
+
+    best = min(curves, key=spread)
+    world = best.world_points(scene.data)
+    world = world[np.linalg.norm(world - centre, axis=1) < 0.15]
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(world, axis=0), axis=1))])
+    s = np.linspace(0.0, arc[-1], n)
+    points = np.stack([np.interp(s, arc, world[:, i]) for i in range(3)], axis=1)
+    return points + np.asarray(offset, dtype=float), best.name
