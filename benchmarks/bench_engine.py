@@ -1,12 +1,15 @@
 """Benchmark the interaction engine on recordings: per drawing sample and per one-stroke edit.
 
-Replays bundled recordings (default: the demo, `scenes/axe_chopper/recordings/demo_chop.jsonl`)
-through a default `Session` and times every `feed` call (wall clock, `perf_counter`):
+Replays bundled recordings (default: the demo, `scenes/axe_chopper/recordings/demo_chop.jsonl`,
+and `select_drag_line_of_action.jsonl`) through a default `Session` and times every `feed`
+call (wall clock, `perf_counter`):
 
 * drawing sample: a controller sample taken while a stroke is in progress that does not end
   it. Most only append the point; every 1/30 s of event time one also refreshes the live best
   match (16-point subsample against every curve). Reported for all samples and for the
   samples that ran a live match.
+* select-drag sample: a sample of the dragging hand while squeeze is held: one warm-started
+  `DragSolver.update` (4 Gauss-Newton steps at most) and the pose update;
 * one-stroke edit: the sample that ends a stroke in the one_stroke workflow: match the
   stroke (128 points) against every curve, vertex targets, the constrained solve to
   convergence, the plausibility report (no simulated hold), the history entry.
@@ -58,6 +61,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
     session = Session(start_scene(rec), editor=editor)
     out: dict[str, list[float]] = {
         "sample": [],
+        "drag": [],
         "live": [],
         "live_match_alone": [],
         "edit": [],
@@ -74,9 +78,13 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
             b.drawing for b in session._builders.values()
         )
         live_before = session._live_time
+        dragging = session._drag is not None
         t0 = time.perf_counter()
         records = session.feed(event)
         ms = (time.perf_counter() - t0) * 1e3
+        if dragging and session._drag is not None and isinstance(event, ControllerSample):
+            if event.hand == session._drag.hand and event.tracking_valid:
+                out["drag"].append(ms)
         if (
             isinstance(event, ControllerSample)
             and drawing
@@ -148,7 +156,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3, help="replays of each recording")
     parser.add_argument(
-        "--recording", nargs="*", default=["demo_chop"], help="bundled recording names"
+        "--recording",
+        nargs="*",
+        default=["demo_chop", "select_drag_line_of_action"],
+        help="bundled recording names",
     )
     parser.add_argument("--all", action="store_true", help="every bundled recording")
     args = parser.parse_args()
@@ -172,6 +183,8 @@ def main() -> None:
     print(row("drawing sample (all)", c["sample"]))
     print(row("drawing sample with live best match", c["live"]))
     print(row("  peer: live match_curves alone", c["live_match_alone"]))
+    print(row("select-drag sample (DragSolver, warm start)", c["drag"]))
+    print(row("  peer: same, unconstrained", u["drag"]))
     print(row("one-stroke edit (constrained, default)", c["edit"]))
     print(row("  peer: same edit, unconstrained solve", u["edit"]))
     print(row("  peer: match_curves of the stroke alone", c["edit_match_alone"]))
