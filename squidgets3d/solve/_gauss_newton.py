@@ -145,11 +145,14 @@ def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
     return reducer @ a, -(reducer @ r), correctable, reducer
 
 
-_LIMIT_BOUNDS: weakref.WeakKeyDictionary[JointLimits, dict[bytes, tuple[np.ndarray, ...]]]
+_Bounds = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+_LIMIT_BOUNDS: weakref.WeakKeyDictionary[JointLimits, dict[bytes, _Bounds]]
 _LIMIT_BOUNDS = weakref.WeakKeyDictionary()
 
 
-def _limit_bounds(c: JointLimits, ws: Workspace, dofs: np.ndarray) -> tuple[np.ndarray, ...]:
+def _limit_bounds(
+    c: JointLimits, ws: Workspace, dofs: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(lower-margin rows, their columns among dofs, upper rows, their columns) of a
     joint-limit constraint on the free dofs; constant, so kept per (constraint, dofs)."""
     per = _LIMIT_BOUNDS.setdefault(c, {})
@@ -191,7 +194,9 @@ class Linearizer:
         ]
         # Joint limits of the free dofs become bounds on dq (each margin row is +-1 on one
         # dof): (constraint, its lower-margin rows, their dofs, upper rows, their dofs).
-        self._limit_rows = [(c, *_limit_bounds(c, self.ws, self.dofs)) for c in active_limits]
+        self._limit_rows: list[
+            tuple[JointLimits, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+        ] = [(c, *_limit_bounds(c, self.ws, self.dofs)) for c in active_limits]
         self._unbounded = (np.full(self.dofs.size, -np.inf), np.full(self.dofs.size, np.inf))
         self._jac = np.zeros((3 * len(self.bodies), self.ws.nv))  # mj_jac writes row blocks
         self.metric = np.eye(self.dofs.size)  # Cholesky factor of the last step's Hessian
@@ -226,8 +231,8 @@ class Linearizer:
         lower = self._unbounded[0].copy()
         upper = self._unbounded[1].copy()
         limit_violation = 0.0
-        for c, lo_rows, lo_cols, hi_rows, hi_cols in self._limit_rows:
-            margin = c.compute_margin(ws)
+        for limits, lo_rows, lo_cols, hi_rows, hi_cols in self._limit_rows:
+            margin = limits.compute_margin(ws)
             lo, hi = margin[lo_rows], margin[hi_rows]
             lower[lo_cols] = np.maximum(lower[lo_cols], -lo)  # q + dq >= lo
             upper[hi_cols] = np.minimum(upper[hi_cols], hi)  # q + dq <= hi
@@ -235,11 +240,11 @@ class Linearizer:
             if worst > 0.0:
                 limit_violation = max(limit_violation, worst)
                 penalty += float(np.maximum(-lo, 0.0).sum() + np.maximum(-hi, 0.0).sum())
-        for c in self.inequalities:
-            rows = c.compute_qp_inequalities(ws)
-            g_rows.append(rows.G[:, dofs])
-            h_rows.append(rows.h)
-            penalty += float(np.maximum(-rows.h, 0.0).sum())
+        for ineq in self.inequalities:
+            qp_rows = ineq.compute_qp_inequalities(ws)
+            g_rows.append(qp_rows.G[:, dofs])
+            h_rows.append(qp_rows.h)
+            penalty += float(np.maximum(-qp_rows.h, 0.0).sum())
         g = _stack(g_rows, dofs.size)
         h = _stack(h_rows, 0)
         # Rows the free dofs cannot change are dropped; so are inequalities out of reach.
