@@ -119,9 +119,14 @@ def _conjugate(q: np.ndarray) -> np.ndarray:
 
 
 def _canonical(q: np.ndarray) -> np.ndarray:
-    """Unit quaternion with w >= 0 (q and -q are the same rotation)."""
+    """Unit quaternion whose first clearly non-zero component (w, then x, y, z) is positive:
+    q and -q are the same rotation. (The sign of a w within rounding of 0 would flip between
+    two conversions of the same rotation.)"""
     q = q / np.linalg.norm(q)
-    return -q if q[0] < 0.0 else q
+    for component in q:
+        if abs(component) > 1e-9:
+            return -q if component < 0.0 else q
+    return q
 
 
 def _as_vector(value: npt.ArrayLike, size: int, what: str) -> np.ndarray:
