@@ -234,23 +234,22 @@ def run_with_headset(
     model = scene.model  # type: ignore[attr-defined]
     render_data = mujoco.MjData(model)
     shadow = StrokeShadow(feed.session.hands)
-    feed.listeners.append(shadow.feed)
+    feed.record_listeners.append(shadow.feed)
     note = [""]
-    last: list[FrameContent] = []
+    with feed.lock:
+        published = [snapshot(feed.session, None, show_curves=show_curves)]
+
+    def publish() -> None:  # on the engine thread, between two events: nothing else edits
+        published[0] = snapshot(feed.session, None, show_curves=show_curves, frame_note=note[0])
+
+    feed.publish = publish
 
     def content() -> FrameContent:
-        # Never wait for the engine: while it is busy (a solve, new curves for a new eye) the
-        # frame shows the previous content, so frames keep coming at the runtime's rate.
-        if last and not feed.lock.acquire(blocking=False):
-            return last[0]
-        if not last:
-            feed.lock.acquire()
-        try:
-            made = snapshot(feed.session, shadow, show_curves=show_curves, frame_note=note[0])
-        finally:
-            feed.lock.release()
-        last[:] = [made]
-        return made
+        # Never waits for the engine: the frame draws the engine's latest published state
+        # (a solve or new curves for a new eye only delay it) and the strokes being drawn,
+        # which come from the input thread and are always current.
+        engine = published[0]
+        return FrameContent(engine.qpos, engine.overlays + shadow.overlays(), engine.status)
 
     view = LiveHeadsetView(
         model, render_data, placement, content, max_eye_size=max_eye_size, shadows=shadows

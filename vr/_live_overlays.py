@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -45,34 +46,47 @@ def _thin(points: np.ndarray, k: int = DRAWN_POINTS) -> np.ndarray:
 
 class StrokeShadow:
     """The strokes being drawn, cut exactly as the engine cuts them (its own `StrokeBuilder`
-    per hand, fed the same samples): the engine keeps its builders private."""
+    per hand, fed the same samples as they are recorded, before the engine gets them, so a
+    busy engine never delays the stroke on screen): the engine keeps its builders private.
+    Thread-safe: fed by the input thread, read by the frame loop."""
 
     def __init__(self, hands: tuple[str, ...]) -> None:
         self.builders = {hand: StrokeBuilder(hand) for hand in hands}
+        self._lock = threading.Lock()
 
     def feed(self, event: object) -> None:
         if isinstance(event, ControllerSample) and event.hand in self.builders:
-            self.builders[event.hand].feed(event)
+            with self._lock:
+                self.builders[event.hand].feed(event)
 
     def drawing(self) -> list[np.ndarray]:
         """(n, 3) points of every stroke in progress."""
         out = []
-        for builder in self.builders.values():
-            if builder.drawing:
-                points = np.asarray(builder.current_points(), dtype=float)
-                if points.shape[0]:
-                    out.append(points)
+        with self._lock:
+            for builder in self.builders.values():
+                if builder.drawing:
+                    points = np.array(builder.current_points(), dtype=float)
+                    if points.shape[0]:
+                        out.append(points)
         return out
+
+    def overlays(self) -> tuple[Overlay, ...]:
+        """The strokes in progress as overlays, in the paper's stroke colour."""
+        return tuple(
+            Overlay(points, rgb=COLOURS["stroke"], width=0.008, dots=len(points) < 3)
+            for points in self.drawing()
+        )
 
 
 def snapshot(
     session: Session,
-    shadow: StrokeShadow,
+    shadow: StrokeShadow | None,
     *,
     show_curves: bool = True,
     frame_note: str = "",
 ) -> FrameContent:
-    """The frame content of `session` now (call with the engine's lock held)."""
+    """The frame content of `session` now, with the strokes of `shadow` if given (call with
+    the engine's lock held)."""
     feedback = session.feedback
     by_name: Mapping[str, SquidgetCurve] = {c.name: c for c in session.curves}
     overlays: list[Overlay] = []
@@ -113,8 +127,8 @@ def snapshot(
                     closed=highlighted.closed,
                 )
             )
-    for points in shadow.drawing():
-        overlays.append(Overlay(points, rgb=COLOURS["stroke"], width=0.008, dots=len(points) < 3))
+    if shadow is not None:
+        overlays.extend(shadow.overlays())
     return FrameContent(
         qpos=np.array(session.data.qpos),
         overlays=tuple(overlays),

@@ -171,7 +171,13 @@ class LiveFeed:
         self.drag_latencies: list[float] = []
         self.feed_times: list[float] = []
         self.records: list[EditRecord] = []
-        self.listeners: list[Callable[[InputEvent], None]] = []
+        self.listeners: list[Callable[[InputEvent], None]] = []  # engine thread, after feed
+        self.record_listeners: list[Callable[[InputEvent], None]] = []  # input thread
+        # Called on the engine thread after an edit, when the queue runs dry, and at most
+        # every `publish_interval` seconds otherwise (the headset's frame snapshot).
+        self.publish: Callable[[], None] | None = None
+        self.publish_interval = 1.0 / 60.0
+        self._published = -math.inf
         self.error: BaseException | None = None
         self._queue: queue.SimpleQueue[tuple[InputEvent, float] | None] = queue.SimpleQueue()
         self._engine: threading.Thread | None = None
@@ -206,6 +212,8 @@ class LiveFeed:
         assert self.writer is not None
         self.writer.write(event)
         self.events += 1
+        for listener in self.record_listeners:
+            listener(event)
         self._queue.put((event, polled_at))
 
     def _run_engine(self) -> None:
@@ -217,12 +225,18 @@ class LiveFeed:
                 continue  # drain: the session stopped at the event that failed
             event, polled_at = item
             try:
-                self._apply(event, polled_at)
+                edited = self._apply(event, polled_at)
+                now = time.perf_counter()
+                if self.publish is not None and (
+                    edited or self._queue.empty() or now - self._published >= self.publish_interval
+                ):
+                    self._published = now
+                    self.publish()
             except BaseException as exc:
                 self.error = exc
                 logger.debug("the engine failed on %r", event, exc_info=True)
 
-    def _apply(self, event: InputEvent, polled_at: float) -> None:
+    def _apply(self, event: InputEvent, polled_at: float) -> bool:
         with self.lock:
             start = time.perf_counter()
             records = self.session.feed(event)
@@ -236,6 +250,7 @@ class LiveFeed:
         self.records.extend(records)
         for record in records:
             logger.info("edit: %s %s", record.kind, record.curve)
+        return bool(records)
 
     def close(self) -> None:
         """Feed everything queued, stop the engine thread, close the recording."""

@@ -16,7 +16,7 @@ from vr.monado_remote import RemoteDriverClient
 
 pytestmark = pytest.mark.live
 
-FRAMES = 24
+FRAMES = 60  # 3 s at the null compositor's 20 Hz: the stroke starts well before the end
 
 
 def test_live_headset_loop_renders_frames_with_overlays(
@@ -27,9 +27,9 @@ def test_live_headset_loop_renders_frames_with_overlays(
         put_head(remote)
         vr.wait_live(timeout=120.0)
         stroke = axe_handle_stroke(offset=(0.0, 0.0, 0.1))
-        for point in stroke:  # a stroke in progress while frames are drawn
+        for point in stroke:  # a stroke in progress (never released) while frames are drawn
             remote.send_controller("right", remote_controller(point, trigger=0.9))
-            time.sleep(HOLD)
+            time.sleep(0.2 * HOLD)
         code, _out, err, summary = vr.wait(timeout=300.0)  # ends itself after FRAMES frames
     assert code == 0, err
     assert summary is not None and summary["error"] is None
