@@ -301,4 +301,6 @@ def run_with_headset(
         summary.poll_times = loop.poll_times
         summary.lost_reason = summary.lost_reason or loop.lost_reason
         if loop.error is not None:
-            raise loop.error
+            if summary.lost_reason is None:
+                raise loop.error
+            logger.debug("input after the runtime was lost: %s", describe(loop.error))

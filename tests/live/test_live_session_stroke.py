@@ -97,10 +97,11 @@ def test_live_stroke_moves_the_axe_and_its_recording_replays(
     )
 
 
+@pytest.mark.parametrize("mode", [("--headless-input",), ("--eye-size", "64")])
 def test_runtime_killed_mid_session_ends_cleanly_with_the_recording_intact(
-    monado: MonadoService, tmp_path: Path
+    monado: MonadoService, tmp_path: Path, mode: tuple[str, ...]
 ) -> None:
-    vr = start_vr(monado, tmp_path, "--headless-input")
+    vr = start_vr(monado, tmp_path, *mode)
     with RemoteDriverClient(monado.port) as remote:
         put_head(remote)
         vr.wait_live()
