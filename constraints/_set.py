@@ -82,8 +82,9 @@ class ConstraintSet:
 
     @classmethod
     def from_scene(cls, scene: Scene) -> ConstraintSet:
-        """The scene's declared `default_constraints`, all enabled."""
-        return cls(scene.definition.default_constraints)
+        """The scene's declared `default_constraints`, enabled as declared (`enabled`)."""
+        specs = scene.definition.default_constraints
+        return cls(specs, disabled=[spec.name for spec in specs if not spec.enabled])
 
     def copy(self) -> ConstraintSet:
         out = ConstraintSet(self._specs.values())

@@ -78,6 +78,7 @@ class ConstraintSpec:
     name: str
     type: str
     params: Mapping[str, Any] = field(default_factory=dict)
+    enabled: bool = True  # declared off: available to switch on (toggle_constraint) by name
 
 
 @dataclass(frozen=True)
@@ -157,16 +158,23 @@ def parse_definition(path: Path, model: mujoco.MjModel) -> SquidgetDefinition:
             raise SceneLoadError(
                 f"{cwhere}: unknown type {ctype!r}; known: {list(CONSTRAINT_TYPES)}"
             )
-        params = {k: v for k, v in item.items() if k not in ("name", "type")}
+        params = {k: v for k, v in item.items() if k not in ("name", "type", "enabled")}
+        enabled = item.get("enabled", True)
+        if not isinstance(enabled, bool):
+            raise SceneLoadError(
+                f"{cwhere}: field 'enabled': expected true or false, got {enabled!r}"
+            )
         for eq in params.get("equalities", []):
             _name_exists(model, mujoco.mjtObj.mjOBJ_EQUALITY, eq, cwhere)
-        for body in params.get("bodies", []):
+        for body in [*params.get("bodies", []), *([params["body"]] if "body" in params else [])]:
             _name_exists(model, mujoco.mjtObj.mjOBJ_BODY, body, cwhere)
         for geom in [*params.get("geoms", []), *params.get("obstacles", [])]:
             _name_exists(model, mujoco.mjtObj.mjOBJ_GEOM, geom, cwhere)
+        for joint in params.get("joints", []):
+            _joint_dofs(model, joint, cwhere)
         if "surface" in params:
             _name_exists(model, mujoco.mjtObj.mjOBJ_GEOM, params["surface"], cwhere)
-        constraints.append(ConstraintSpec(_need(item, "name", cwhere), ctype, params))
+        constraints.append(ConstraintSpec(_need(item, "name", cwhere), ctype, params, enabled))
 
     curves = []
     for i, item in enumerate(raw.get("rig_curves", [])):

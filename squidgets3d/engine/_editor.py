@@ -133,12 +133,18 @@ class ConstrainedEditor:
         self.solver = "constrained" if constraints == "default" else "unconstrained"
 
     def constraint_set(self, scene: Scene, disabled: frozenset[str]) -> ConstraintSet | None:
-        """The scene's default constraints without `disabled` (None when "none")."""
+        """The scene's default constraints, every one on except `disabled` (None when "none").
+
+        `disabled` is the whole truth: a constraint the scene declares off is switched on
+        when the session no longer lists it."""
         if self.constraints == "none":
             return None
         cs = ConstraintSet.from_scene(scene)
-        for name in sorted(disabled):
-            cs.disable(name)
+        for name in cs.names:
+            if name in disabled:
+                cs.disable(name)
+            else:
+                cs.enable(name)
         return cs
 
     def edit(

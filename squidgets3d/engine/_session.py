@@ -217,7 +217,10 @@ class Session:
         self.hold_seconds = float(hold_seconds)
         self.history = History()
         self.records: list[EditRecord] = []
-        self.disabled_constraints: frozenset[str] = frozenset()
+        # Constraints the scene declares off (axis locks to switch on) start disabled.
+        self.disabled_constraints: frozenset[str] = frozenset(
+            c.name for c in scene.definition.default_constraints if not c.enabled
+        )
         self._constraint_names = tuple(c.name for c in scene.definition.default_constraints)
         self._builders = {h: StrokeBuilder(h) for h in self.hands}
         self._buttons = {h: frozenset[str]() for h in self.hands}

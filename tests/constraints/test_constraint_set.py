@@ -16,8 +16,15 @@ def scene() -> scenes.Scene:
 
 def test_defaults_from_the_scene(scene: scenes.Scene) -> None:
     cs = ConstraintSet.from_scene(scene)
-    assert cs.names == ("joint_limits", "grips", "planted_feet", "axe_clear", "balance")
-    assert cs.enabled == cs.names
+    on = ("joint_limits", "grips", "planted_feet", "axe_clear", "balance")
+    off = (
+        "keep_head_level",
+        "keep_pelvis_level",
+        "lock_neck_twist",
+    )  # declared off: locks to switch on
+    assert cs.names == on + off
+    assert cs.enabled == on
+    assert not any(cs.is_enabled(name) for name in off)
 
 
 def test_toggle_remove_add(scene: scenes.Scene) -> None:

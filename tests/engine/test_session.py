@@ -310,8 +310,12 @@ def test_bad_events_keep_edits() -> None:
         session.feed({"time": 1.0})
     with pytest.raises(InputError, match="unknown constraint"):
         session.feed(ActionEvent(time=6.0, action="toggle_constraint", argument="nope"))
+    declared_off = {"keep_head_level", "keep_pelvis_level", "lock_neck_twist"}
+    assert session.disabled_constraints == declared_off
     session.feed(ActionEvent(time=6.0, action="toggle_constraint", argument="balance"))
-    assert session.disabled_constraints == {"balance"}
+    assert session.disabled_constraints == declared_off | {"balance"}
+    session.feed(ActionEvent(time=6.5, action="toggle_constraint", argument="keep_head_level"))
+    assert "keep_head_level" not in session.disabled_constraints
     np.testing.assert_array_equal(session.qpos, q)
     assert len(session.records) == 1 and session.history.can_undo
 
@@ -327,3 +331,17 @@ def test_menu_cycles_workflow_and_options_checked() -> None:
         Session(scenes.load("axe_chopper"), hold_seconds=-1.0)
     with pytest.raises(InputError, match="eye"):
         Session(scenes.load("axe_chopper"), eye=[0.0, 1.0])
+
+
+def test_a_declared_off_lock_binds_once_switched_on() -> None:
+    from squidgets3d.engine import ConstrainedEditor
+
+    scene = scenes.load("axe_chopper")
+    editor = ConstrainedEditor()
+    session = Session(scene)
+    assert not editor.constraint_set(scene, session.disabled_constraints).is_enabled(
+        "keep_head_level"
+    )
+    session.feed(ActionEvent(time=0.0, action="toggle_constraint", argument="keep_head_level"))
+    on = editor.constraint_set(scene, session.disabled_constraints)
+    assert on.is_enabled("keep_head_level") and on.is_enabled("grips")
