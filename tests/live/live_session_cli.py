@@ -156,9 +156,8 @@ def draw_stroke(remote: RemoteDriverClient, vr: VrProcess, points: np.ndarray) -
 
 
 def axe_handle_stroke(offset=(0.0, 0.0, 0.06), n: int = 30) -> np.ndarray:
-    """World points (n, 3) of a stroke along the axe, knob end to head, moved by `offset` [m]:
-    "put the axe there". (The axe's silhouettes, `abstraction_curves`, carry only the axe's
-    free joint, which the grips hold still: a stroke over them selects but cannot move it.)"""
+    """World points (n, 3) of a stroke along the axe, knob end to head, moved by `offset` [m]
+    (it selects the axe handle's rig curve)."""
     import scenes
 
     scene = scenes.load("axe_chopper")

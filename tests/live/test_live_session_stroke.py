@@ -53,30 +53,27 @@ def replay(path: Path) -> tuple[Session, list]:
 def test_live_stroke_moves_the_axe_and_its_recording_replays(
     monado: MonadoService, tmp_path: Path
 ) -> None:
-    # First over the axe head's silhouette as seen from the scripted eye: the live session's
-    # abstraction curves come from the head pose it read through OpenXR, so it must pick the
-    # very curve computed here. Then along the axe, 6 cm higher: "put the axe there".
-    silhouette, silhouette_name = axe_head_stroke(offset=(0.0, 0.0, 0.0))
-    stroke = axe_handle_stroke(offset=(0.0, 0.0, 0.06))
+    # Over the axe head's silhouette as the scripted eye sees it (`abstraction_curves` here),
+    # 6 cm higher: "the axe head, there". The live session's curves come from the head pose
+    # it read through OpenXR, so it must pick the very curve computed here, and move it up.
+    offset = np.array([0.0, 0.0, 0.06])
+    stroke, silhouette_name = axe_head_stroke(offset=offset)
     vr = start_vr(monado, tmp_path, "--headless-input")
     with RemoteDriverClient(monado.port) as remote:
         put_head(remote)
         vr.wait_live()
-        draw_stroke(remote, vr, silhouette)
         draw_stroke(remote, vr, stroke)
     code, _out, err, summary = vr.finish()
     assert code == 0, err
     assert summary is not None and summary["error"] is None
     assert summary["profile"] == "/interaction_profiles/valve/index_controller"
     edits = [r for r in summary["records"] if r["kind"] == "one_stroke"]
-    assert len(edits) == 2, summary["records"]
+    assert len(edits) == 1, summary["records"]
     assert edits[0]["curve"] == silhouette_name, (edits[0], silhouette_name)
-    edits = edits[1:]
-    assert "axe" in edits[0]["curve"], edits[0]
 
     start = scenes.load("axe_chopper").data.site("axe_head_centre").xpos.copy()
     moved = axe_head(summary["final_qpos"])
-    target = stroke[-1]  # the stroke ends where the head should go
+    target = start + offset
     assert np.linalg.norm(moved - target) < 0.5 * np.linalg.norm(start - target), (start, moved)
     assert moved[2] - start[2] > 0.03, "the axe head rose toward the stroke"
 
@@ -85,15 +82,14 @@ def test_live_stroke_moves_the_axe_and_its_recording_replays(
     assert len(lines) - 1 == summary["events"]
     session, records = replay(vr.recording)
     replayed = [r for r in records if r.kind == "one_stroke"]
-    assert [r.curve for r in replayed] == [silhouette_name, edits[0]["curve"]]
+    assert [r.curve for r in replayed] == [silhouette_name]
     assert np.array_equal(session.qpos, np.asarray(summary["final_qpos"])), np.max(
         np.abs(session.qpos - np.asarray(summary["final_qpos"]))
     )
     print(
-        f"live strokes: over the silhouette -> {silhouette_name}; along the axe "
-        f"({len(stroke)} points) -> {edits[0]['curve']}; {summary['events']} events; "
-        f"axe head moved {np.round(moved - start, 4)} m "
-        f"(target offset 0.06 up), replay: same curve, qpos bit-identical"
+        f"live stroke: {len(stroke)} points over {silhouette_name} + 6 cm up -> selected "
+        f"{edits[0]['curve']}; {summary['events']} events; axe head moved "
+        f"{np.round(moved - start, 4)} m; replay: same curve, qpos bit-identical"
     )
 
 
