@@ -244,21 +244,17 @@ def next_candidate(ctx: Context) -> str:
     )
 
 
-HEAD_LEVEL = {"name": "head_level", "type": "rotation_lock", "body": "head", "axes": ["x", "y"]}
-
-
 def axis_lock(ctx: Context) -> str:
     """The line of action more upright while the head is kept level (a rotation lock)."""
+    ctx.take.action("toggle_constraint", "keep_head_level")
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     _upright(ctx, -5.0)
     ctx.take.wait(0.4)
-    ctx.expect.update(
-        kinds=["one_stroke"], curves=["rig:line_of_action"], session_constraints=[HEAD_LEVEL]
-    )
+    ctx.expect.update(kinds=["one_stroke"], curves=["rig:line_of_action"])
     return (
-        "The line of action drawn 5 degrees more upright while the head is kept level: a "
-        "rotation lock about world x and y on the head (meta.expect.session_constraints; the "
-        "scene's default constraints have no lock, so the session must add it)."
+        "The line of action drawn 5 degrees more upright while the head is kept level: the "
+        "scene's declared-off lock keep_head_level (no rotation about world x and y) is "
+        "switched on first with a toggle_constraint action."
     )
 
 

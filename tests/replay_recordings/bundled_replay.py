@@ -93,13 +93,15 @@ def run(
     *,
     extra_events: tuple[object, ...] = (),
     specs: list[dict[str, Any]] | None = None,
+    drop_toggles: bool = False,
 ) -> Replay:
     """Replay one recording file through a fresh Session, as `squidgets3d replay` does.
 
     A recording whose meta.expect lists `session_constraints` (a lock the scene's default
     constraints lack) gets them added to the default editor's constraints. `extra_events`
     are fed first (e.g. a `toggle_constraint` action for a comparison); `specs` overrides
-    the recording's session constraints (`[]`: none).
+    the recording's session constraints (`[]`: none). `drop_toggles` leaves out the
+    recording's `toggle_constraint` actions (the same take with its constraints as declared).
     """
     recording = read_recording(path)
     scene = start_scene(recording)
@@ -107,7 +109,10 @@ def run(
         specs = list(recording.header.meta.get("expect", {}).get("session_constraints", ()))
     session = Session(scene, editor=ExtraConstraintsEditor(specs) if specs else None)
     session.feed_all(extra_events)
-    records = tuple(session.feed_all(recording.events))
+    events = recording.events
+    if drop_toggles:
+        events = tuple(e for e in events if getattr(e, "action", None) != "toggle_constraint")
+    records = tuple(session.feed_all(events))
     return Replay(recording, records, scene, session)
 
 

@@ -39,7 +39,7 @@ def test_axis_lock_keeps_the_head_level_exactly() -> None:
     rep.require_constrained_solve()
     (record,) = rep.edits
     violations = dict(record.solve.violations)  # type: ignore[union-attr]
-    assert violations["head_level"] < 1e-9
+    assert violations["keep_head_level"] < 1e-9
     assert np.max(np.abs(_head_tilt(rep, record.qpos_after))) < 1e-6
     check_plausible(rep)
     spine = hinge_qpos(rep.scene, ["spine"])
@@ -47,7 +47,7 @@ def test_axis_lock_keeps_the_head_level_exactly() -> None:
 
 
 def test_without_the_lock_the_same_stroke_tilts_the_head() -> None:
-    free = run(RECORDINGS / "axis_lock.jsonl", specs=[])
+    free = run(RECORDINGS / "axis_lock.jsonl", drop_toggles=True)
     free.require_constrained_solve()
     assert np.max(np.abs(_head_tilt(free, free.edits[0].qpos_after))) > 0.01
 
