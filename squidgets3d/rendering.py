@@ -80,6 +80,7 @@ class Overlay:
     alpha: float = 1.0
     dots: bool = False  # draw a sphere at every point as well (for clicks and short strokes)
     on_top: bool = True  # drawn over the scene (not hidden by the body it lies on or in)
+    layer: int = 0  # on-top overlays of a higher layer are painted over lower ones
 
     def __post_init__(self) -> None:
         pts = np.asarray(self.points, dtype=float)
@@ -163,12 +164,13 @@ class SceneRenderer:
                 _add_overlay(scn, overlay)
         image = self._renderer.render().copy()
         on_top = [o for o in overlays if o.on_top]
-        if on_top:
-            # Second pass with only the on-top overlays, rendered as segmentation (each tube
+        for layer in sorted({o.layer for o in on_top}):
+            # One pass per layer with only its overlays, rendered as segmentation (each tube
             # tagged with its overlay's index) and painted in its exact, unlit colour: the
             # paper's colours read true whatever the scene's lights.
+            group = [o for o in on_top if o.layer == layer]
             scn.ngeom = 0
-            for index, overlay in enumerate(on_top):
+            for index, overlay in enumerate(group):
                 _add_overlay(scn, overlay, tag=index)
             self._renderer.enable_segmentation_rendering()
             try:
@@ -176,7 +178,7 @@ class SceneRenderer:
             finally:
                 self._renderer.disable_segmentation_rendering()
             covered = seg[..., 0] >= 0
-            palette = np.array([o.rgb for o in on_top], dtype=np.uint8)
+            palette = np.array([o.rgb for o in group], dtype=np.uint8)
             image[covered] = palette[seg[..., 0][covered]]
         return image
 

@@ -18,7 +18,7 @@ from squidgets3d.rendering import (
     save_png,
 )
 
-PICTURE_SIZE = (800, 600)  # (width, height) [px]
+PICTURE_SIZE = (640, 480)  # (width, height) [px] of each of the two panels
 
 
 def edit_pictures(
@@ -37,10 +37,15 @@ def edit_pictures(
     Both pictures use one camera, so the change is visible: it looks at the middle of the
     curve (before and after) and the stroke, from the default framing's azimuth and
     elevation, at a distance that shows all of them (at least 1.6 m).
-    The curve is drawn at each pose in its kind's colour; the stroke (world
-    points, fixed) in `COLOURS["stroke"]`.
+    Each picture has two panels: the whole character (one framing for before and after,
+    so the change of the pose reads at a glance) and that close-up.
+    The curve is drawn at each pose in its kind's colour (after: with its former place
+    in a paler tone); the stroke (world points, fixed) in `COLOURS["stroke"]`.
     """
     shown = [] if record.stroke is None else [np.asarray(record.stroke.points)]
+    scene.set_qpos(record.qpos_before)
+    whole = default_camera(scene)
+    former = None if curve is None else curve.world_points(scene.data)
     for q in (record.qpos_before, record.qpos_after):
         scene.set_qpos(q)
         if curve is not None:
@@ -60,19 +65,27 @@ def edit_pictures(
     for when, q in (("before", record.qpos_before), ("after", record.qpos_after)):
         scene.set_qpos(q)
         overlays = []
+        if curve is not None and former is not None and when == "after":
+            kind = np.array(COLOURS.get(curve.kind, COLOURS["selected"]), dtype=float)
+            pale = tuple(int(v) for v in 0.45 * kind + 0.55 * 255.0)
+            overlays.append(Overlay(former, rgb=pale, width=0.006, closed=curve.closed))  # type: ignore[arg-type]
         if curve is not None:
             overlays.append(
                 Overlay(
                     curve.world_points(scene.data),
                     rgb=COLOURS.get(curve.kind, COLOURS["selected"]),
                     width=0.008,
+                    layer=1,  # over the (wider) stroke: both stay visible
                     closed=curve.closed,
                 )
             )
         if record.stroke is not None:
             pts = np.asarray(record.stroke.points)
-            overlays.append(Overlay(pts, rgb=COLOURS["stroke"], width=0.006, dots=pts.shape[0] < 3))
+            overlays.append(Overlay(pts, rgb=COLOURS["stroke"], width=0.014, dots=pts.shape[0] < 3))
         name = f"{stem}_{when}.png"
-        save_png(render_image(scene, camera=camera, size=size, overlays=overlays), folder / name)
+        panels = [
+            render_image(scene, camera=c, size=size, overlays=overlays) for c in (whole, camera)
+        ]
+        save_png(np.hstack(panels), folder / name)
         names.append(name)
     return names[0], names[1]
