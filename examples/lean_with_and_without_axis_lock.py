@@ -4,7 +4,8 @@
 
 The line of action is pulled 30 cm to the character's right (and 5 cm down) with the
 pelvis and legs free. Without a lock the pelvis tilts into the lean; with a rotation lock
-about world x and y on the pelvis (`ConstraintSet.add(..., "rotation_lock", ...)`) it stays
+about world x and y on the pelvis (the scene's declared-off `keep_pelvis_level`, switched on)
+it stays
 exactly level and the spine does the bending. Prints the pelvis tilt and both plausibility
 tables; writes pictures (from the front) and the reports to OUT_DIR.
 """
@@ -57,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     for label, lock in (("free pelvis", False), ("pelvis level", True)):
         constraints = ConstraintSet.from_scene(scene)
         if lock:
-            constraints.add("pelvis_level", "rotation_lock", body="pelvis", axes=["x", "y"])
+            constraints.enable("keep_pelvis_level")
         result = solve_curve_fit(scene, curve, targets, constraints=constraints, extra_dofs=free)
         report = plausibility(scene, result.q, reference=start, hold_seconds=1.0)
         tilt = pelvis_tilt(scene.model, start, result.q)
