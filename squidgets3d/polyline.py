@@ -84,8 +84,9 @@ def points_at_arc_length(
     query = np.atleast_1d(np.asarray(s, dtype=float))
     if array.shape[0] == 1 or p[-1] <= 0.0:
         return np.repeat(array[:1], query.shape[0], axis=0)
-    query = np.clip(query, 0.0, p[-1])
-    index = np.clip(np.searchsorted(p, query, side="right") - 1, 0, array.shape[0] - 2)
+    query = np.minimum(np.maximum(query, 0.0), p[-1])
+    below = np.searchsorted(p, query, side="right") - 1
+    index = np.minimum(np.maximum(below, 0), array.shape[0] - 2)
     seg = p[index + 1] - p[index]
     frac = np.divide(query - p[index], seg, out=np.zeros_like(query), where=seg > 0)
     return array[index] + frac[:, None] * (array[index + 1] - array[index])
@@ -149,7 +150,8 @@ def closest_points_on_polyline(
         out=np.zeros((q.shape[0], a.shape[0])),
         where=len2 > 0,
     )
-    np.clip(t, 0.0, 1.0, out=t)
+    np.maximum(t, 0.0, out=t)
+    np.minimum(t, 1.0, out=t)
     diff = rel - t[:, :, None] * ab[None, :, :]
     dist2 = np.einsum("kij,kij->ki", diff, diff)
     best = np.argmin(dist2, axis=1)

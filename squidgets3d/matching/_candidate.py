@@ -49,11 +49,11 @@ def _view_corners(view: CurveView, spacing: float, weights: MatchWeights) -> Cor
 
 def _anchors_from_map(arc: ArcMap, length_p: float, length_q: float) -> np.ndarray:
     k, d = arc
-    s0 = float(np.clip(-d / k, 0.0, length_p))
-    s1 = float(np.clip((length_q - d) / k, 0.0, length_p))
+    s0 = min(max(float(-d / k), 0.0), length_p)
+    s1 = min(max(float((length_q - d) / k), 0.0), length_p)
     if s1 <= s0:  # no overlap: keep a degenerate match at the nearest end
-        s0 = s1 = float(np.clip(s0, 0.0, length_p))
-    u = np.clip(np.array([k * s0 + d, k * s1 + d]), 0.0, length_q)
+        s0 = s1 = min(max(s0, 0.0), length_p)
+    u = np.minimum(np.maximum(np.array([k * s0 + d, k * s1 + d]), 0.0), length_q)
     return np.array([[s0, u[0]], [s1, u[1]]])
 
 

@@ -144,7 +144,7 @@ def score_correspondence(
         "rotation": rotation * float(share @ angles),
         "residual": residual * float(share @ mse),
     }
-    coverage = float(np.clip(abs(anchors[-1, 1] - anchors[0, 1]) / view.length, 0.0, 1.0))
+    coverage = min(max(float(abs(anchors[-1, 1] - anchors[0, 1]) / view.length), 0.0), 1.0)
     return Scored(float(sum(terms.values())), terms, view, anchors, coverage)
 
 
@@ -172,7 +172,8 @@ def _windowed_distances(
         out=np.zeros((u.shape[0], a.shape[0])),
         where=len2 > 0,
     )
-    np.clip(t, 0.0, 1.0, out=t)
+    np.maximum(t, 0.0, out=t)
+    np.minimum(t, 1.0, out=t)
     diff = rel - t[:, :, None] * ab[None, :, :]
     d2 = np.einsum("kij,kij->ki", diff, diff)
     seg_lo = np.maximum(view.params[:-1], u_lo)

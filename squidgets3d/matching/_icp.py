@@ -76,6 +76,12 @@ def _targets(polylines: list[tuple[np.ndarray, np.ndarray]]) -> _Targets:
     )
 
 
+def _unit_clip(x: np.ndarray) -> np.ndarray:
+    """``x`` clipped to ``[0, 1]`` in place (``np.clip``'s result, without its overhead)."""
+    np.maximum(x, 0.0, out=x)
+    return np.minimum(x, 1.0, out=x)
+
+
 def _project(points: np.ndarray, t: _Targets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Closest points ``(K, n, 3)`` on the two segments at each point's nearest vertex, their
     parameters ``(K, n)`` and the blended unit tangents there ``(K, n, 3)``."""
@@ -87,8 +93,8 @@ def _project(points: np.ndarray, t: _Targets) -> tuple[np.ndarray, np.ndarray, n
     rel_a = points - t.vertices[k, ahead]
     rel_b = points - t.vertices[k, behind]
     step_a, step_b = t.steps[k, ahead], t.steps[k, behind]
-    t_a = np.clip(np.einsum("kij,kij->ki", rel_a, step_a) * t.inverse2[k, ahead], 0.0, 1.0)
-    t_b = np.clip(np.einsum("kij,kij->ki", rel_b, step_b) * t.inverse2[k, behind], 0.0, 1.0)
+    t_a = _unit_clip(np.einsum("kij,kij->ki", rel_a, step_a) * t.inverse2[k, ahead])
+    t_b = _unit_clip(np.einsum("kij,kij->ki", rel_b, step_b) * t.inverse2[k, behind])
     d_a = rel_a - t_a[..., None] * step_a
     d_b = rel_b - t_b[..., None] * step_b
     use_b = np.einsum("kij,kij->ki", d_b, d_b) < np.einsum("kij,kij->ki", d_a, d_a)
@@ -174,7 +180,7 @@ def _end_weights(
 ) -> np.ndarray:
     """Pair weights ``(K, n)`` fading to 0 over one spacing at the ends of open targets (all
     1 for closed ones, and where fewer than three pairs would be left)."""
-    weights = np.clip(u / spacings, 0.0, 1.0) * np.clip((lengths - u) / spacings, 0.0, 1.0)
+    weights = _unit_clip(u / spacings) * _unit_clip((lengths - u) / spacings)
     keep = open_ends[:, None] & (weights.sum(axis=1, keepdims=True) >= 3.0)
     return np.where(keep, weights, 1.0)
 

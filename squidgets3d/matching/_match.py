@@ -180,6 +180,7 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
             checked.longest + view_spacing,
             _metric_or_none(metric),
             weights.translation,
+            checked.max_energy,
         )
     else:
         bounds = np.full(count, -np.inf)

@@ -8,7 +8,11 @@ half its longest segment, so
 
     energy >= translation * mean_k max(0, min_v |W p_k - W v| - (max_seg + h) / 2).
 
-All curves are bounded together with one matrix product. Curves are then matched in order
+All curves are bounded together with one matrix product. Before it, a coarser bound per curve
+(its vertices' centre ``c`` and radius ``r``: ``|W p - W v| >= |W p - W c| - r``, as the
+metric never lengthens a vector) leaves out curves that cannot reach ``limit``: they keep the
+coarse bound, which already exceeds it, so which curves are matched, and in which order,
+does not change. Curves are then matched in order
 of their bound, and a curve whose bound exceeds the current k-th best energy (or the
 rejection threshold) can never enter the result: pruning never changes it.
 """
@@ -25,6 +29,7 @@ def energy_lower_bounds(
     longest: np.ndarray,
     metric: np.ndarray | None,
     translation: float,
+    limit: float = np.inf,
 ) -> np.ndarray:
     """Lower bounds ``(C,)`` of the energies of the ``C`` curves.
 
@@ -37,9 +42,49 @@ def energy_lower_bounds(
             depth metric only shortens segments, so this bounds their mapped length too.
         metric: ``(3, 3)`` depth metric, or None for the identity.
         translation: the translation weight [1/m].
+        limit: curves whose coarse bound exceeds this may get the coarse bound (still above
+            ``limit``, and a lower bound) instead of the finer one.
     """
-    vertices = stacked if metric is None else stacked @ metric.T
     probes = samples if metric is None else samples @ metric.T
+    if np.isfinite(limit) and starts.shape[0] > 1:
+        counts = np.diff(np.append(starts, stacked.shape[0]))
+        centres = np.add.reduceat(stacked, starts, axis=0) / counts[:, None]
+        offsets = stacked - np.repeat(centres, counts, axis=0)
+        radii = np.sqrt(np.maximum.reduceat(np.einsum("ij,ij->i", offsets, offsets), starts))
+        mapped = centres if metric is None else centres @ metric.T
+        gaps = probes[:, None, :] - mapped[None, :, :]
+        coarse_slack = (
+            np.sqrt(np.einsum("kci,kci->kc", gaps, gaps)) - radii[None, :] - 0.5 * longest[None, :]
+        )
+        coarse = translation * np.maximum(coarse_slack, 0.0).mean(axis=0) * (1.0 - 1e-6) - 1e-9
+        near = coarse <= limit
+        if not near.all():
+            bounds = coarse
+            if near.any():
+                keep = np.flatnonzero(near)
+                rows = np.repeat(near, counts)
+                bounds[keep] = _fine_bounds(
+                    probes,
+                    stacked[rows],
+                    np.concatenate([[0], np.cumsum(counts[keep])[:-1]]),
+                    longest[keep],
+                    metric,
+                    translation,
+                )
+            return bounds
+    return _fine_bounds(probes, stacked, starts, longest, metric, translation)
+
+
+def _fine_bounds(
+    probes: np.ndarray,
+    stacked: np.ndarray,
+    starts: np.ndarray,
+    longest: np.ndarray,
+    metric: np.ndarray | None,
+    translation: float,
+) -> np.ndarray:
+    """The vertex bound of the module docstring; ``probes`` already mapped by the metric."""
+    vertices = stacked if metric is None else stacked @ metric.T
     # min_v |p - v|^2 = |p|^2 + min_v (|v|^2 - 2 p.v): the row constant is added after the
     # minimum, the rest is built in place (one (k, N) array).
     d2 = probes @ vertices.T

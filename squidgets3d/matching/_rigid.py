@@ -64,7 +64,7 @@ def rotations_from_covariances(h: np.ndarray, regularisation: float = 0.0) -> np
 def rotation_angle(rotation: np.ndarray) -> np.ndarray | float:
     """Angle [rad] of rotation matrices ``(..., 3, 3)``, in ``[0, pi]``."""
     trace = np.trace(rotation, axis1=-2, axis2=-1)
-    return np.arccos(np.clip((trace - 1.0) * 0.5, -1.0, 1.0))
+    return np.arccos(np.minimum(np.maximum((trace - 1.0) * 0.5, -1.0), 1.0))
 
 
 def homogeneous(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
