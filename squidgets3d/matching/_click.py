@@ -7,6 +7,8 @@ the eye is known); the correspondence is the single nearest point.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from squidgets3d.matching._result import CurveMatch, EnergyTerms
@@ -16,7 +18,7 @@ from squidgets3d.polyline import close_polyline, closest_points_on_polyline
 
 def match_click(
     point: np.ndarray,
-    curves: list[np.ndarray],
+    curves: Sequence[np.ndarray],
     closed: np.ndarray,
     bounds: np.ndarray,
     metric: np.ndarray,

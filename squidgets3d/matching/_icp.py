@@ -21,6 +21,11 @@ _DAMPING = 1e-3
 # Point-to-line steps are stretched by this factor: sliding along a curve converges
 # linearly (about 0.6 per step) as only the curvature constrains it.
 _OVER_RELAXATION = 1.4
+# Read-only identities (not rebuilt per step).
+_EYE3 = np.eye(3)
+_EYE3.flags.writeable = False
+_EYE6 = np.eye(6)
+_EYE6.flags.writeable = False
 
 
 class IcpResult(NamedTuple):
@@ -147,10 +152,10 @@ def _point_to_line_step(
     first = np.einsum("kn,kni->ki", weights, x)
     second = np.einsum("kn,kni,knj->kij", weights, x, x)
     hessian = np.zeros((moved.shape[0], 6, 6))
-    hessian[:, :3, :3] = np.trace(second, axis1=1, axis2=2)[:, None, None] * np.eye(3) - second
+    hessian[:, :3, :3] = np.trace(second, axis1=1, axis2=2)[:, None, None] * _EYE3 - second
     hessian[:, :3, 3:] = _skew(first)
     hessian[:, 3:, :3] = -hessian[:, :3, 3:]
-    hessian[:, 3:, 3:] = wsum[:, None, None] * np.eye(3)
+    hessian[:, 3:, 3:] = wsum[:, None, None] * _EYE3
     g = np.concatenate([cross(x, tangent), tangent], axis=2)
     hessian -= np.einsum("kn,kni,knj->kij", weights, g, g)
     gradient = np.concatenate(
@@ -161,16 +166,14 @@ def _point_to_line_step(
         axis=1,
     )
     damping = _DAMPING * np.trace(hessian, axis1=1, axis2=2) / 6.0 + 1e-300
-    hessian += damping[:, None, None] * np.eye(6)
+    hessian += damping[:, None, None] * _EYE6
     step = -np.linalg.solve(hessian, gradient[..., None])[..., 0] * _OVER_RELAXATION
     w, shift = step[:, :3], step[:, 3:]
     angle = np.sqrt(np.einsum("ki,ki->k", w, w))
     axis = np.divide(w, angle[:, None], out=np.zeros_like(w), where=angle[:, None] > 0)
     k = _skew(axis)
     rotation = (
-        np.eye(3)
-        + np.sin(angle)[:, None, None] * k
-        + (1.0 - np.cos(angle))[:, None, None] * (k @ k)
+        _EYE3 + np.sin(angle)[:, None, None] * k + (1.0 - np.cos(angle))[:, None, None] * (k @ k)
     )
     return rotation, centre + shift - np.einsum("kij,kj->ki", rotation, centre)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 from collections.abc import Sequence
+from typing import overload
 
 import numpy as np
 import numpy.typing as npt
@@ -106,10 +107,37 @@ def _match_curves(
     checked = checked._replace(
         stroke=checked.stroke - origin,
         stacked=stacked,
-        curves=np.split(stacked, checked.starts[1:]),
+        curves=_Slices(stacked, checked.starts),
         eye=None if checked.eye is None else checked.eye - origin,
     )
     return [_moved(m, origin) for m in _match_centred(checked, weights, prune)]
+
+
+class _Slices(Sequence[np.ndarray]):
+    """The curves as views into the stacked vertices, made only when asked for (most are
+    pruned without being looked at)."""
+
+    def __init__(self, stacked: np.ndarray, starts: np.ndarray) -> None:
+        self._stacked = stacked
+        self._bounds = np.append(starts, stacked.shape[0]).tolist()
+
+    def __len__(self) -> int:
+        return len(self._bounds) - 1
+
+    @overload
+    def __getitem__(self, index: int) -> np.ndarray: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> list[np.ndarray]: ...
+
+    def __getitem__(self, index: int | slice) -> np.ndarray | list[np.ndarray]:
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        if index < 0:
+            index += len(self)
+        if not 0 <= index < len(self):
+            raise IndexError(index)
+        return self._stacked[self._bounds[index] : self._bounds[index + 1]]
 
 
 def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:

@@ -8,11 +8,11 @@ half its longest segment, so
 
     energy >= translation * mean_k max(0, min_v |W p_k - W v| - (max_seg + h) / 2).
 
-All curves are bounded together with one matrix product. Before it, a coarser bound per curve
-(its vertices' centre ``c`` and radius ``r``: ``|W p - W v| >= |W p - W c| - r``, as the
-metric never lengthens a vector) leaves out curves that cannot reach ``limit``: they keep the
-coarse bound, which already exceeds it, so which curves are matched, and in which order,
-does not change. Curves are then matched in order
+All curves are bounded together with one matrix product. Before it, a coarser bound per
+curve, from the sphere (centre ``c``, radius ``r``) around its bounding box,
+``|W p - W v| >= |W p - W c| - r`` as the metric never lengthens a vector, leaves out curves
+that cannot reach ``limit``: they keep the coarse bound, which already exceeds it, so which
+curves are matched, and in which order, does not change. Curves are then matched in order
 of their bound, and a curve whose bound exceeds the current k-th best energy (or the
 rejection threshold) can never enter the result: pruning never changes it.
 """
@@ -47,10 +47,12 @@ def energy_lower_bounds(
     """
     probes = samples if metric is None else samples @ metric.T
     if np.isfinite(limit) and starts.shape[0] > 1:
-        counts = np.diff(np.append(starts, stacked.shape[0]))
-        centres = np.add.reduceat(stacked, starts, axis=0) / counts[:, None]
-        offsets = stacked - np.repeat(centres, counts, axis=0)
-        radii = np.sqrt(np.maximum.reduceat(np.einsum("ij,ij->i", offsets, offsets), starts))
+        # The sphere around each curve's bounding box (two reductions, no per-vertex work).
+        columns = np.ascontiguousarray(stacked.T)  # reductions along rows are much faster
+        low = np.minimum.reduceat(columns, starts, axis=1).T
+        high = np.maximum.reduceat(columns, starts, axis=1).T
+        centres = 0.5 * (low + high)
+        radii = 0.5 * np.sqrt(np.einsum("ci,ci->c", high - low, high - low))
         mapped = centres if metric is None else centres @ metric.T
         gaps = probes[:, None, :] - mapped[None, :, :]
         coarse_slack = (
@@ -62,11 +64,13 @@ def energy_lower_bounds(
             bounds = coarse
             if near.any():
                 keep = np.flatnonzero(near)
-                rows = np.repeat(near, counts)
+                ends = np.append(starts[1:], stacked.shape[0])
+                rows = np.concatenate([np.arange(starts[c], ends[c]) for c in keep])
+                counts = ends[keep] - starts[keep]
                 bounds[keep] = _fine_bounds(
                     probes,
                     stacked[rows],
-                    np.concatenate([[0], np.cumsum(counts[keep])[:-1]]),
+                    np.concatenate([[0], np.cumsum(counts)[:-1]]),
                     longest[keep],
                     metric,
                     translation,

@@ -8,6 +8,8 @@ import numpy as np
 # a share of the covariance's trace added to its diagonal. It picks the smallest rotation
 # among equally good ones; being isotropic it keeps the fit equivariant under rigid motions.
 _REGULARISATION = 1e-6
+_EYE3 = np.eye(3)
+_EYE3.flags.writeable = False
 
 
 def kabsch(
@@ -34,7 +36,7 @@ def kabsch(
 
 def _rotation_from_covariance(h: np.ndarray) -> np.ndarray:
     scale = float(np.sqrt(np.sum(h * h)))  # Frobenius: invariant under rotations
-    h = h + np.eye(3) * (_REGULARISATION * scale + 1e-300)
+    h = h + _EYE3 * (_REGULARISATION * scale + 1e-300)
     u, _, vt = np.linalg.svd(h)
     d = np.sign(np.linalg.det(vt.T @ u.T))
     if d == 0.0:
@@ -50,13 +52,13 @@ def rotations_from_covariances(h: np.ndarray, regularisation: float = 0.0) -> np
     itself is then zero instead of whatever the noise says.
     """
     scale = np.sqrt(np.sum(h * h, axis=(-2, -1)))[..., None, None]
-    h = h + np.eye(3) * (max(regularisation, _REGULARISATION) * scale + 1e-300)
+    h = h + _EYE3 * (max(regularisation, _REGULARISATION) * scale + 1e-300)
     u, _, vt = np.linalg.svd(h)
     v = np.swapaxes(vt, -1, -2)
     ut = np.swapaxes(u, -1, -2)
     d = np.sign(np.linalg.det(v @ ut))
     d = np.where(d == 0.0, 1.0, d)
-    fix = np.broadcast_to(np.eye(3), h.shape).copy()
+    fix = np.broadcast_to(_EYE3, h.shape).copy()
     fix[..., 2, 2] = d
     return v @ fix @ ut
 

@@ -21,7 +21,7 @@ class CheckedInput(NamedTuple):
     ``top_k``, ``max_energy``."""
 
     stroke: np.ndarray
-    curves: list[np.ndarray]
+    curves: Sequence[np.ndarray]
     stacked: np.ndarray
     starts: np.ndarray
     closed: np.ndarray
