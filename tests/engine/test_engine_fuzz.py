@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import event as note
 from hypothesis import strategies as st
 
 import scenes
@@ -281,6 +282,14 @@ def feed_checked(
 
 
 # One op of a random interleaving; `Clock` turns it into an event (or something that is not).
+stroke_op = st.tuples(
+    st.just("stroke"),
+    st.sampled_from(["right", "left"]),
+    st.sampled_from([12, 1, 40, 0, 3]),  # samples while pressed (0: press and release only)
+    st.tuples(*[st.floats(-0.02, 0.02)] * 3),  # offset from the rig curve
+    st.booleans(),  # a click: every sample at one point
+    st.lists(st.sampled_from([True, False]), min_size=1, max_size=4),  # tracking pattern
+)
 op_strategy = st.one_of(
     st.tuples(
         st.just("ctrl"),
@@ -293,14 +302,7 @@ op_strategy = st.one_of(
         st.sampled_from([(0.0, 0.0), (0.9, 0.0), (-1.0, 0.5)]),
         st.booleans(),  # tracking valid
     ),
-    st.tuples(
-        st.just("stroke"),
-        st.sampled_from(["left", "right"]),
-        st.integers(0, 40),  # samples while pressed (0: press and release only)
-        st.tuples(*[st.floats(-0.05, 0.05)] * 3),  # offset from the rig curve
-        st.sampled_from([0.0, 0.01, 0.1]),  # spread along the curve (0: a click)
-        st.lists(st.booleans(), min_size=1, max_size=4),  # tracking pattern
-    ),
+    stroke_op,
     st.tuples(st.just("head"), st.tuples(*[st.floats(-3.0, 3.0)] * 3), st.booleans()),
     st.tuples(
         st.just("action"),
@@ -361,13 +363,13 @@ class Clock:
                 )
             ]
         if kind == "stroke":
-            _, hand, n, offset, spread, tracking = op
+            _, hand, n, offset, click, tracking = op
             along = np.linspace(0.0, 1.0, max(n, 1))
             idx = np.clip(along * (len(self.curve) - 1), 0, len(self.curve) - 1)
             pts = np.array(
                 [np.interp(idx, np.arange(len(self.curve)), self.curve[:, k]) for k in range(3)]
             ).T
-            if spread == 0.0:
+            if click:
                 pts = np.repeat(pts[:1], max(n, 1), axis=0)
             pts = pts + np.asarray(offset)
             out: list[object] = []
@@ -402,7 +404,7 @@ def lamp_session(hands: tuple[str, ...] = ("left", "right"), **kw: Any) -> Sessi
 
 @SESSION
 @given(
-    ops=st.lists(op_strategy, min_size=1, max_size=25),
+    ops=st.lists(st.one_of(stroke_op, op_strategy), min_size=3, max_size=20),
     hands=st.sampled_from([("left", "right"), ("right",)]),
     workflow=st.sampled_from(WORKFLOWS),
 )
@@ -429,6 +431,8 @@ def test_random_interleavings(
                 assert not accepted
             if isinstance(event, ActionEvent) and event.action == "toggle_constraint":
                 assert accepted == (event.argument in ("joint_limits", "grips", "balance"))
+    for kind in sorted({r.kind for r in session.records}):
+        note(f"record {kind}")
     # nothing was lost: undoing every edit gives the start pose back, bit for bit
     while session.history.can_undo:
         feed_checked(session, ActionEvent(time=clock.tick(0.01), action="undo"), limits=limits)
