@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import ctypes
 import logging
-import math
 import threading
 import time
 from collections.abc import Callable
@@ -23,11 +22,11 @@ import xr
 
 from vr._live_overlays import FrameContent, StrokeShadow, add_overlay, snapshot
 from vr._xr_session import describe, quietly
-from vr.coordinates import StagePlacement, openxr_pose_to_world
-from vr.errors import RuntimeLost, RuntimeUnavailable, VRError
+from vr.coordinates import StagePlacement
+from vr.errors import RuntimeLost, VRError
 from vr.headset import HeadsetView
 from vr.live import InputLoop, LiveFeed, LiveSummary, render_qpos
-from vr.openxr_input import NO_RUNTIME_MESSAGE, OpenXRInput
+from vr.openxr_input import OpenXRInput
 
 logger = logging.getLogger(__name__)
 
@@ -44,110 +43,38 @@ class LiveHeadsetView(HeadsetView):
         *,
         max_eye_size: int,
         shadows: bool = False,
+        graphics: str = "auto",
     ) -> None:
-        super().__init__(model, data, placement, max_eye_size=max_eye_size)
+        super().__init__(model, data, placement, max_eye_size=max_eye_size, graphics=graphics)
         self.content = content
         self.shadows = shadows
-        self.on_profile_changed: Callable[[], None] | None = None
         self._frame_content: FrameContent | None = None
-        self._scene_ready = False  # the MjvScene holds this frame's geoms and overlays
 
-    def _create_session(self) -> None:
-        assert self._gl is not None
-        try:
-            self._instance = xr.create_instance(
-                xr.InstanceCreateInfo(
-                    application_info=xr.ApplicationInfo(
-                        application_name="squidgets3d", engine_name="squidgets3d"
-                    ),
-                    enabled_extension_names=[
-                        xr.KHR_OPENGL_ENABLE_EXTENSION_NAME,
-                        xr.MNDX_EGL_ENABLE_EXTENSION_NAME,
-                        xr.KHR_CONVERT_TIMESPEC_TIME_EXTENSION_NAME,
-                    ],
-                )
-            )
-        except xr.exception.RuntimeUnavailableError as exc:  # no runtime at all
-            raise RuntimeUnavailable(NO_RUNTIME_MESSAGE.format(detail=describe(exc))) from exc
-        system = xr.get_system(
-            self._instance, xr.SystemGetInfo(form_factor=xr.FormFactor.HEAD_MOUNTED_DISPLAY)
-        )
-        xr.get_opengl_graphics_requirements_khr(self._instance, system)
-        self._binding = self._gl.binding()
-        self._session = xr.create_session(
-            self._instance,
-            xr.SessionCreateInfo(
-                system_id=system, next=ctypes.cast(ctypes.pointer(self._binding), ctypes.c_void_p)
-            ),
-        )
-        self._space = xr.create_reference_space(
-            self._session,
-            xr.ReferenceSpaceCreateInfo(
-                reference_space_type=xr.ReferenceSpaceType.STAGE, pose_in_reference_space=xr.Posef()
-            ),
-        )
-        self._system = system
-
-    def _process_events(self) -> None:
-        assert self._instance is not None and self._session is not None
-        self._status.pump(self._instance, self._session, on_profile_changed=self.on_profile_changed)
+    def _instance_extensions(self) -> list[str]:
+        return [xr.KHR_CONVERT_TIMESPEC_TIME_EXTENSION_NAME]  # input times (SharedInput)
 
     def frame(self) -> bool:
         self._frame_content = self.content()
         render_qpos(self.model, self.data, self._frame_content.qpos)
-        self._scene_ready = False
         return super().frame()
 
-    def _render_eye(
-        self,
-        position: tuple[float, float, float],
-        orientation_xyzw: tuple[float, float, float, float],
-        fov: tuple[float, float, float, float],
-        width: int,
-        height: int,
-    ) -> None:
-        assert self._mjr is not None and self._scene is not None
-        eye = openxr_pose_to_world(position, orientation_xyzw, self.placement)
-        flat = np.empty(9)
-        mujoco.mju_quat2Mat(flat, np.asarray(eye.orientation, dtype=float))
-        rotation = flat.reshape(3, 3)
-        forward, up = rotation @ (0.0, 1.0, 0.0), rotation @ (0.0, 0.0, 1.0)
+    def _decorate_scene(self, scene: mujoco.MjvScene) -> None:
         content = self._frame_content
-        if not self._scene_ready:  # once per frame: both eyes see the same geoms
-            mujoco.mjv_updateScene(
-                self.model, self.data, self._option, None, self._camera,
-                mujoco.mjtCatBit.mjCAT_ALL, self._scene,
-            )  # fmt: skip
-            if content is not None:
-                for overlay in content.overlays:
-                    add_overlay(self._scene, overlay)
-            # Shadows, reflections and the skybox cost 10x the frame time in software GL and
-            # are far beyond a 90 Hz budget at headset resolutions: off unless asked for.
-            for flag in (
-                mujoco.mjtRndFlag.mjRND_SHADOW,
-                mujoco.mjtRndFlag.mjRND_REFLECTION,
-                mujoco.mjtRndFlag.mjRND_SKYBOX,
-            ):
-                self._scene.flags[flag] = int(self.shadows)
-            self._scene_ready = True
-        near = float(self.model.vis.map.znear * self.model.stat.extent)
-        far = float(self.model.vis.map.zfar * self.model.stat.extent)
-        left, right, top, bottom = (near * math.tan(a) for a in fov)
-        self._scene.stereo = mujoco.mjtStereo.mjSTEREO_NONE
-        for camera in self._scene.camera:
-            camera.pos[:] = eye.position
-            camera.forward[:] = forward
-            camera.up[:] = up
-            camera.frustum_near = near
-            camera.frustum_far = far
-            camera.frustum_center = 0.5 * (left + right)
-            camera.frustum_width = 0.5 * (right - left)
-            camera.frustum_bottom = bottom
-            camera.frustum_top = top
-            camera.orthographic = 0
-        viewport = mujoco.MjrRect(0, 0, width, height)
-        mujoco.mjr_render(viewport, self._scene, self._mjr)
-        if content is not None:  # the status panel, head-locked in the lower left
+        if content is not None:
+            for overlay in content.overlays:
+                add_overlay(scene, overlay)
+        # Shadows, reflections and the skybox cost 10x the frame time in software GL and
+        # are far beyond a 90 Hz budget at headset resolutions: off unless asked for.
+        for flag in (
+            mujoco.mjtRndFlag.mjRND_SHADOW,
+            mujoco.mjtRndFlag.mjRND_REFLECTION,
+            mujoco.mjtRndFlag.mjRND_SKYBOX,
+        ):
+            scene.flags[flag] = int(self.shadows)
+
+    def _draw_eye_overlay(self, viewport: mujoco.MjrRect) -> None:
+        content = self._frame_content
+        if content is not None and self._mjr is not None:  # the status panel, lower left
             mujoco.mjr_overlay(
                 mujoco.mjtFont.mjFONT_NORMAL,
                 mujoco.mjtGridPos.mjGRID_BOTTOMLEFT,
@@ -161,18 +88,6 @@ class LiveHeadsetView(HeadsetView):
     def last_content(self) -> FrameContent | None:
         """What the last frame drew."""
         return self._frame_content
-
-    @property
-    def instance(self) -> xr.Instance:
-        if self._instance is None:
-            raise VRError("the headset view is not open")
-        return self._instance
-
-    @property
-    def session(self) -> xr.Session:
-        if self._session is None:
-            raise VRError("the headset view is not open")
-        return self._session
 
 
 class SharedInput(OpenXRInput):
@@ -229,6 +144,7 @@ def run_with_headset(
     show_curves: bool,
     on_ready: Callable[[], None] | None,
     shadows: bool = False,
+    graphics: str = "auto",
 ) -> None:
     """Frames on this thread, input on another, until stopped, `frames` done or lost."""
     model = scene.model  # type: ignore[attr-defined]
@@ -252,12 +168,19 @@ def run_with_headset(
         return FrameContent(engine.qpos, engine.overlays + shadow.overlays(), engine.status)
 
     view = LiveHeadsetView(
-        model, render_data, placement, content, max_eye_size=max_eye_size, shadows=shadows
+        model,
+        render_data,
+        placement,
+        content,
+        max_eye_size=max_eye_size,
+        shadows=shadows,
+        graphics=graphics,
     )
     with view:
         reader = SharedInput(view, placement)
         reader.open()
         summary.runtime = meta["runtime"] = feed.device = reader.runtime_name
+        summary.graphics = meta["graphics"] = view.graphics or ""
         loop = InputLoop(reader, feed, rate_hz=rate_hz, meta=meta, stop=stop)
         worker = threading.Thread(target=loop.run, name="squidgets3d-live-input", daemon=True)
         started = False

@@ -1,15 +1,16 @@
 """The headset frame loop: a MuJoCo scene rendered once per eye into OpenXR swapchains.
 
-Groundwork for the live view: OpenGL through EGL with no window and no X server
-(`XR_MNDX_egl_enable` + `XR_KHR_opengl_enable`, Mesa's surfaceless platform), which works
-against Monado's null compositor. Every frame: wait frame, begin frame, locate the views in
-STAGE space, convert each eye pose to the world frame (`vr.coordinates`), render the scene
-with MuJoCo's renderer into its offscreen framebuffer with that eye's pose and asymmetric
-field of view, blit it into the eye's swapchain image, end the frame with one projection layer.
+OpenGL under `XR_KHR_opengl_enable`, with one of two bindings (`vr._gl_binding`): EGL with no
+window and no X server (`XR_MNDX_egl_enable`, Mesa's surfaceless platform; Monado) or GLX on
+an X display (`XrGraphicsBindingOpenGLXlibKHR`, any Linux runtime), chosen from what the
+runtime offers and whether `DISPLAY` is set. Every frame: wait frame, begin frame, locate the
+views in STAGE space, convert each eye pose to the world frame (`vr.coordinates`), render the
+scene with MuJoCo's renderer into its offscreen framebuffer with that eye's pose and
+asymmetric field of view, blit it into the eye's swapchain image, end the frame with one
+projection layer.
 
-EGL and the few GL calls are made through ctypes: pyopenxr forces PyOpenGL onto its GLX
-platform when imported, so PyOpenGL's EGL cannot be used next to it. Overlays (strokes,
-curves, status) are not drawn yet.
+Subclasses draw more through small hooks: `_instance_extensions` (extra extensions),
+`_decorate_scene` (geoms added once per frame), `_draw_eye_overlay` (2D drawing per eye).
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ from __future__ import annotations
 import ctypes
 import logging
 import math
+import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from types import TracebackType
 
@@ -25,16 +28,24 @@ import mujoco
 import numpy as np
 import xr
 
+from vr._gl_binding import GLContext, Graphics, choose_graphics, create_context, extensions_for
 from vr._xr_session import SessionStatus, describe, quietly
 from vr.coordinates import StagePlacement, openxr_pose_to_world
 from vr.errors import RuntimeLost, RuntimeUnavailable, VRError
-from vr.openxr_input import NOT_RUNNING_MESSAGE
+from vr.openxr_input import NO_RUNTIME_MESSAGE, NOT_RUNNING_MESSAGE
 
 logger = logging.getLogger(__name__)
 
-_EGL_PLATFORM_SURFACELESS_MESA = 0x31DD
 _GL_RGBA8 = 0x8058
 _GL_SRGB8_ALPHA8 = 0x8C43
+_GL_FRAMEBUFFER = 0x8D40
+_GL_READ_FRAMEBUFFER = 0x8CA8
+_GL_DRAW_FRAMEBUFFER = 0x8CA9
+_GL_COLOR_ATTACHMENT0 = 0x8CE0
+_GL_TEXTURE_2D = 0x0DE1
+_GL_COLOR_BUFFER_BIT = 0x4000
+_GL_NEAREST = 0x2600
+_GL_FRAMEBUFFER_COMPLETE = 0x8CD5
 _LOST_ERRORS: tuple[type[Exception], ...] = (
     xr.exception.InstanceLostError,
     xr.exception.SessionLostError,
@@ -56,125 +67,31 @@ class FrameStats:
         return float(np.percentile(self.frame_times, q)) if self.frame_times else math.nan
 
 
-# EGL and GL through ctypes, not PyOpenGL: importing pyopenxr forces PyOpenGL's platform to
-# GLX (xr/platform/linux.py overrides the auto-selection), which breaks PyOpenGL's EGL.
-_EGL_NONE = 0x3038
-_EGL_DEFAULT_DISPLAY = None
-_EGL_OPENGL_API = 0x30A2
-_EGL_OPENGL_BIT = 0x0008
-_EGL_PBUFFER_BIT = 0x0001
-_EGL_CONFIG_ATTRIBUTES = (
-    0x3024, 8,  # EGL_RED_SIZE
-    0x3023, 8,  # EGL_GREEN_SIZE
-    0x3022, 8,  # EGL_BLUE_SIZE
-    0x3025, 24,  # EGL_DEPTH_SIZE
-    0x3040, _EGL_OPENGL_BIT,  # EGL_RENDERABLE_TYPE
-    0x3033, _EGL_PBUFFER_BIT,  # EGL_SURFACE_TYPE
-    _EGL_NONE,
-)  # fmt: skip
-_GL_FRAMEBUFFER = 0x8D40
-_GL_READ_FRAMEBUFFER = 0x8CA8
-_GL_DRAW_FRAMEBUFFER = 0x8CA9
-_GL_COLOR_ATTACHMENT0 = 0x8CE0
-_GL_TEXTURE_2D = 0x0DE1
-_GL_COLOR_BUFFER_BIT = 0x4000
-_GL_NEAREST = 0x2600
-_GL_FRAMEBUFFER_COMPLETE = 0x8CD5
-
-_VOID_P = ctypes.c_void_p
-_UINT = ctypes.c_uint
-_INT = ctypes.c_int
+def _runtime_extensions() -> set[str]:
+    """The instance extensions the active runtime offers (raises the loader's errors)."""
+    names = (e.extension_name for e in xr.enumerate_instance_extension_properties())
+    return {n.decode() if isinstance(n, bytes) else str(n) for n in names}
 
 
-class _GL:
-    """The few OpenGL entry points the frame loop calls, from eglGetProcAddress."""
-
-    def __init__(self, get_proc: object) -> None:
-        def load(name: str, restype: object, *argtypes: object) -> object:
-            address = get_proc(name.encode())  # type: ignore[operator]
-            if not address:
-                raise VRError(f"OpenGL function {name} not available")
-            return ctypes.CFUNCTYPE(restype, *argtypes)(address)
-
-        self.gen_framebuffers = load("glGenFramebuffers", None, _INT, ctypes.POINTER(_UINT))
-        self.delete_framebuffers = load("glDeleteFramebuffers", None, _INT, ctypes.POINTER(_UINT))
-        self.bind_framebuffer = load("glBindFramebuffer", None, _UINT, _UINT)
-        self.framebuffer_texture_2d = load(
-            "glFramebufferTexture2D", None, _UINT, _UINT, _UINT, _UINT, _INT
+def _check_opengl_requirements(
+    instance: xr.Instance, system: xr.SystemId, context_version: tuple[int, int]
+) -> tuple[tuple[int, int], tuple[int, int]]:
+    """`xrGetOpenGLGraphicsRequirementsKHR`, which the spec requires before `xrCreateSession`
+    with an OpenGL binding, and the check that the context's version is at least the minimum
+    it names (the maximum is only the newest the runtime was tested with). Returns the
+    runtime's (minimum, maximum) (major, minor)."""
+    requirements = xr.get_opengl_graphics_requirements_khr(instance, system)
+    low, high = requirements.min_api_version_supported, requirements.max_api_version_supported
+    logger.info(
+        "OpenGL %d.%d; the runtime supports %d.%d to %d.%d",
+        *context_version, low.major, low.minor, high.major, high.minor,
+    )  # fmt: skip
+    if context_version < (low.major, low.minor):
+        raise VRError(
+            f"the OpenGL context is version {context_version[0]}.{context_version[1]}; the "
+            f"OpenXR runtime needs at least {low.major}.{low.minor}"
         )
-        self.check_framebuffer_status = load("glCheckFramebufferStatus", _UINT, _UINT)
-        self.blit_framebuffer = load("glBlitFramebuffer", None, *([_INT] * 8), _UINT, _UINT)
-        self.flush = load("glFlush", None)
-
-
-def _address(handle: object) -> int:
-    """The address a ctypes handle holds; 0 for NULL."""
-    return int(ctypes.cast(handle, ctypes.c_void_p).value or 0)
-
-
-class _EglContext:
-    """A surfaceless EGL display and an OpenGL (compatibility) context made current."""
-
-    def __init__(self) -> None:
-        try:
-            egl = ctypes.CDLL("libEGL.so.1")
-        except OSError as exc:
-            raise VRError(f"EGL not available ({exc}): install libegl1 libegl-mesa0") from exc
-        self.lib = egl
-        egl.eglGetProcAddress.restype = _VOID_P
-        egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
-        egl.eglGetPlatformDisplay.restype = _VOID_P
-        egl.eglGetPlatformDisplay.argtypes = [_UINT, _VOID_P, _VOID_P]
-        egl.eglInitialize.argtypes = [_VOID_P, ctypes.POINTER(_INT), ctypes.POINTER(_INT)]
-        egl.eglChooseConfig.argtypes = [
-            _VOID_P,
-            ctypes.POINTER(_INT),
-            ctypes.POINTER(_VOID_P),
-            _INT,
-            ctypes.POINTER(_INT),
-        ]
-        egl.eglBindAPI.argtypes = [_UINT]
-        egl.eglCreateContext.restype = _VOID_P
-        egl.eglCreateContext.argtypes = [_VOID_P, _VOID_P, _VOID_P, _VOID_P]
-        egl.eglMakeCurrent.argtypes = [_VOID_P, _VOID_P, _VOID_P, _VOID_P]
-        egl.eglDestroyContext.argtypes = [_VOID_P, _VOID_P]
-        egl.eglTerminate.argtypes = [_VOID_P]
-        egl.eglGetError.restype = _INT
-        self.display = egl.eglGetPlatformDisplay(_EGL_PLATFORM_SURFACELESS_MESA, None, None)
-        major, minor = _INT(), _INT()
-        if not self.display or not egl.eglInitialize(self.display, major, minor):
-            raise VRError(
-                f"EGL: no surfaceless display (error 0x{egl.eglGetError():x}; Mesa's "
-                "EGL_MESA_platform_surfaceless is needed)"
-            )
-        attributes = (_INT * len(_EGL_CONFIG_ATTRIBUTES))(*_EGL_CONFIG_ATTRIBUTES)
-        config, count = _VOID_P(), _INT()
-        if not egl.eglChooseConfig(self.display, attributes, config, 1, count) or not count.value:
-            raise VRError("EGL: no RGB8/depth24 OpenGL config")
-        self.config = config
-        egl.eglBindAPI(_EGL_OPENGL_API)
-        self.context = egl.eglCreateContext(self.display, config, None, None)
-        if not self.context:
-            raise VRError(f"EGL: could not create an OpenGL context (0x{egl.eglGetError():x})")
-        if not egl.eglMakeCurrent(self.display, None, None, self.context):
-            raise VRError("EGL: could not make the context current (surfaceless)")
-        self.get_proc_address = ctypes.cast(egl.eglGetProcAddress, xr.PFN_xrEglGetProcAddressMNDX)
-        self.gl = _GL(egl.eglGetProcAddress)
-
-    def binding(self) -> xr.GraphicsBindingEGLMNDX:
-        """The OpenXR graphics binding for this context."""
-        types = dict(xr.GraphicsBindingEGLMNDX._fields_)  # PyOpenGL's opaque pointer types
-        return xr.GraphicsBindingEGLMNDX(
-            get_proc_address=self.get_proc_address,
-            display=ctypes.cast(_VOID_P(self.display), types["display"]),
-            config=ctypes.cast(_VOID_P(_address(self.config)), types["config"]),
-            context=ctypes.cast(_VOID_P(self.context), types["context"]),
-        )
-
-    def close(self) -> None:
-        self.lib.eglMakeCurrent(self.display, None, None, None)
-        self.lib.eglDestroyContext(self.display, self.context)
-        self.lib.eglTerminate(self.display)
+    return (int(low.major), int(low.minor)), (int(high.major), int(high.minor))
 
 
 @dataclass
@@ -189,9 +106,12 @@ class HeadsetView:
     """Render `model`/`data` into the headset, one frame per `frame()` call.
 
     placement: the user's stage in the scene. max_eye_size [px]: caps the per-eye resolution
-    (software rendering in CI cannot afford the recommended size). keep_images: read each
-    eye's rendered pixels back into `last_images` ((height, width, 3) uint8, bottom row
-    first), slow, for tests. Use as a context manager.
+    (software rendering in CI cannot afford the recommended size). graphics: the OpenGL
+    binding, "egl", "glx" or "auto" (`vr._gl_binding.choose_graphics`; `graphics` holds the
+    one chosen once open). display: the X display for GLX (default `DISPLAY`). keep_images:
+    read each eye's rendered pixels back into `last_images` ((height, width, 3) uint8, bottom
+    row first), slow, for tests. on_profile_changed: called (on the frame thread) when the
+    runtime reports an interaction profile change. Use as a context manager.
     """
 
     def __init__(
@@ -203,6 +123,8 @@ class HeadsetView:
         max_eye_size: int = 2048,
         focus_timeout: float = 10.0,
         keep_images: bool = False,
+        graphics: str = "auto",
+        display: str | None = None,
     ) -> None:
         self.model = model
         self.data = data
@@ -210,9 +132,16 @@ class HeadsetView:
         self.max_eye_size = max_eye_size
         self.focus_timeout = focus_timeout
         self.keep_images = keep_images
+        self.requested_graphics = graphics
+        self.display = display if display is not None else os.environ.get("DISPLAY")
+        self.graphics: Graphics | None = None
+        self.opengl_version: tuple[int, int] | None = None  # (major, minor) of the context
+        # (minimum, maximum) OpenGL versions from xrGetOpenGLGraphicsRequirementsKHR
+        self.opengl_supported: tuple[tuple[int, int], tuple[int, int]] | None = None
+        self.on_profile_changed: Callable[[], None] | None = None
         self.last_images: list[np.ndarray] = []
         self._status = SessionStatus()
-        self._gl: _EglContext | None = None
+        self._gl: GLContext | None = None
         self._instance: xr.Instance | None = None
         self._session: xr.Session | None = None
         self._space: xr.Space | None = None
@@ -223,18 +152,37 @@ class HeadsetView:
         self._camera = mujoco.MjvCamera()
         self._fbo = 0
 
+    # -- hooks for subclasses ----------------------------------------------------------------
+    def _instance_extensions(self) -> list[str]:
+        """Instance extensions beyond the graphics binding's (all must be offered)."""
+        return []
+
+    def _decorate_scene(self, scene: mujoco.MjvScene) -> None:
+        """Change this frame's scene (add geoms, set flags) after `mjv_updateScene`, once per
+        frame: both eyes see the same geoms."""
+
+    def _draw_eye_overlay(self, viewport: mujoco.MjrRect) -> None:
+        """Draw over one eye's rendered image (2D, MuJoCo's `mjr_*` calls on `self._mjr`)."""
+
     # -- setup -----------------------------------------------------------------------
     def open(self) -> HeadsetView:
         """Create GL context, OpenXR instance/session/swapchains and MuJoCo's renderer."""
         try:
-            self._gl = _EglContext()
-            self._create_session()
+            available = _runtime_extensions()
+            self.graphics = choose_graphics(self.requested_graphics, available, self.display)
+            extensions = extensions_for(self.graphics) + self._instance_extensions()
+            missing = [name for name in extensions if name not in available]
+            if missing:
+                raise VRError(f"the OpenXR runtime does not offer {', '.join(missing)}")
+            logger.info("headset view: OpenGL through %s", self.graphics.upper())
+            self._gl = create_context(self.graphics, self.display)
+            self._create_session(extensions)
             self._create_swapchains()
             self._create_renderer()
             self._wait_until_running()
-        except xr.exception.RuntimeUnavailableError as exc:
+        except xr.exception.RuntimeUnavailableError as exc:  # no runtime at all
             self.close()
-            raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
+            raise RuntimeUnavailable(NO_RUNTIME_MESSAGE.format(detail=describe(exc))) from exc
         except xr.exception.XrException as exc:
             self.close()
             raise RuntimeUnavailable(NOT_RUNNING_MESSAGE.format(detail=describe(exc))) from exc
@@ -243,24 +191,23 @@ class HeadsetView:
             raise
         return self
 
-    def _create_session(self) -> None:
+    def _create_session(self, extensions: list[str]) -> None:
         assert self._gl is not None
         self._instance = xr.create_instance(
             xr.InstanceCreateInfo(
                 application_info=xr.ApplicationInfo(
                     application_name="squidgets3d", engine_name="squidgets3d"
                 ),
-                enabled_extension_names=[
-                    xr.KHR_OPENGL_ENABLE_EXTENSION_NAME,
-                    xr.MNDX_EGL_ENABLE_EXTENSION_NAME,
-                ],
+                enabled_extension_names=extensions,
             )
         )
         system = xr.get_system(
             self._instance, xr.SystemGetInfo(form_factor=xr.FormFactor.HEAD_MOUNTED_DISPLAY)
         )
-        # Required before creating an OpenGL session.
-        xr.get_opengl_graphics_requirements_khr(self._instance, system)
+        self.opengl_version = self._gl.gl.version()
+        self.opengl_supported = _check_opengl_requirements(
+            self._instance, system, self.opengl_version
+        )
         binding = self._gl.binding()
         self._binding = binding  # keep alive while the session exists
         self._session = xr.create_session(
@@ -276,6 +223,18 @@ class HeadsetView:
             ),
         )
         self._system = system
+
+    @property
+    def instance(self) -> xr.Instance:
+        if self._instance is None:
+            raise VRError("the headset view is not open")
+        return self._instance
+
+    @property
+    def session(self) -> xr.Session:
+        if self._session is None:
+            raise VRError("the headset view is not open")
+        return self._session
 
     def _create_swapchains(self) -> None:
         assert self._instance is not None and self._session is not None
@@ -320,14 +279,14 @@ class HeadsetView:
         self._scene = mujoco.MjvScene(self.model, maxgeom=10000)
         self._mjr = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._mjr)
-        fbo = _UINT(0)
+        fbo = ctypes.c_uint(0)
         self._gl.gl.gen_framebuffers(1, ctypes.byref(fbo))
         self._fbo = int(fbo.value)
 
     # -- session state --------------------------------------------------------------------
     def _process_events(self) -> None:
         assert self._instance is not None and self._session is not None
-        self._status.pump(self._instance, self._session)
+        self._status.pump(self._instance, self._session, on_profile_changed=self.on_profile_changed)
 
     @property
     def session_state(self) -> xr.SessionState:
@@ -396,6 +355,11 @@ class HeadsetView:
         valid = xr.ViewStateFlags.POSITION_VALID_BIT | xr.ViewStateFlags.ORIENTATION_VALID_BIT
         if int(view_state.view_state_flags) & int(valid) != int(valid):
             return None
+        mujoco.mjv_updateScene(
+            self.model, self.data, self._option, None, self._camera,
+            mujoco.mjtCatBit.mjCAT_ALL, self._scene,
+        )  # fmt: skip
+        self._decorate_scene(self._scene)
         projection_views = []
         images: list[np.ndarray] = []
         for eye, view in zip(self._eyes, views, strict=False):
@@ -457,18 +421,14 @@ class HeadsetView:
         width: int,
         height: int,
     ) -> None:
-        """Render the scene from one eye (OpenXR stage pose, fov angles [rad]) offscreen."""
+        """Render this frame's scene from one eye (OpenXR stage pose, fov angles [rad])
+        offscreen, then `_draw_eye_overlay`."""
         assert self._mjr is not None and self._scene is not None
         eye = openxr_pose_to_world(position, orientation_xyzw, self.placement)
-        w, x, y, z = eye.orientation
-        rotation = np.empty(9)
-        mujoco.mju_quat2Mat(rotation, np.array([w, x, y, z]))
-        rotation = rotation.reshape(3, 3)
+        flat = np.empty(9)
+        mujoco.mju_quat2Mat(flat, np.asarray(eye.orientation, dtype=float))
+        rotation = flat.reshape(3, 3)
         forward, up = rotation @ (0.0, 1.0, 0.0), rotation @ (0.0, 0.0, 1.0)
-        mujoco.mjv_updateScene(
-            self.model, self.data, self._option, None, self._camera,
-            mujoco.mjtCatBit.mjCAT_ALL, self._scene,
-        )  # fmt: skip
         near = float(self.model.vis.map.znear * self.model.stat.extent)
         far = float(self.model.vis.map.zfar * self.model.stat.extent)
         left, right, top, bottom = (near * math.tan(a) for a in fov)
@@ -484,7 +444,9 @@ class HeadsetView:
             camera.frustum_bottom = bottom
             camera.frustum_top = top
             camera.orthographic = 0
-        mujoco.mjr_render(mujoco.MjrRect(0, 0, width, height), self._scene, self._mjr)
+        viewport = mujoco.MjrRect(0, 0, width, height)
+        mujoco.mjr_render(viewport, self._scene, self._mjr)
+        self._draw_eye_overlay(viewport)
 
     def run(self, frames: int) -> FrameStats:
         """Run `frames` frames; returns counts and per-frame wall times [s]."""

@@ -79,6 +79,7 @@ class LiveSummary:
     recording: Path
     profile: str = UNKNOWN_PROFILE
     runtime: str = ""
+    graphics: str = ""  # the headset view's OpenGL binding ("egl", "glx"); "" headless
     polls: int = 0
     events: int = 0
     records: list[EditRecord] = field(default_factory=list)
@@ -103,6 +104,7 @@ class LiveSummary:
             "recording": str(self.recording),
             "profile": self.profile,
             "runtime": self.runtime,
+            "graphics": self.graphics,
             "polls": self.polls,
             "events": self.events,
             "records": [
@@ -361,6 +363,7 @@ def run_live(
     max_eye_size: int = 512,
     show_curves: bool = True,
     shadows: bool = False,
+    graphics: str = "auto",
     stop: threading.Event | None = None,
     session: Session | None = None,
     workflow: str | None = None,
@@ -373,6 +376,7 @@ def run_live(
     rate_hz: input polls per second. max_eye_size [px]: cap of the per-eye image size.
     workflow: start in this workflow (recorded as a `set_workflow` action at t = 0).
     shadows: render shadows, reflections and the skybox in the headset (off: frame budget).
+    graphics: the headset view's OpenGL binding, "egl", "glx" or "auto" (`vr.headset`).
     Raises `RuntimeUnavailable` when there is no runtime (before anything is recorded).
     """
     placement = placement if placement is not None else StagePlacement()
@@ -413,6 +417,7 @@ def run_live(
                 show_curves=show_curves,
                 on_ready=on_ready,
                 shadows=shadows,
+                graphics=graphics,
             )
     finally:
         feed.close()

@@ -67,6 +67,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="render shadows, reflections and the skybox in the headset (slow without a GPU)",
     )
+    p.add_argument(
+        "--graphics",
+        choices=("auto", "egl", "glx"),
+        default="auto",
+        help=(
+            "the headset view's OpenGL binding: egl (XR_MNDX_egl_enable, no X server; Monado), "
+            "glx (XR_KHR_opengl_enable on the X display DISPLAY; any runtime), auto (default: "
+            "egl when the runtime offers it and DISPLAY is unset, else glx)"
+        ),
+    )
     p.add_argument("--hide-curves", action="store_true", help="do not draw the scene's curves")
     p.add_argument(
         "--summary", type=Path, metavar="FILE", help="also write the session summary as JSON"
@@ -111,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
             show_curves=not args.hide_curves,
             workflow=args.workflow,
             shadows=args.shadows,
+            graphics=args.graphics,
             stop=stop,
             on_ready=lambda: print("squidgets3d vr: live (Ctrl-C to stop)", flush=True),
         )
@@ -131,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"last curve: {last.curve} ({last.kind})")
     if not args.headless_input:
         print(
-            f"frames: {summary.frames} ({summary.rendered} rendered), frame time p50 "
+            f"frames: {summary.frames} ({summary.rendered} rendered, OpenGL through "
+            f"{summary.graphics.upper() or 'n/a'}), frame time p50 "
             f"{_ms(data['frame_time_p50'])}, p95 {_ms(data['frame_time_p95'])}"  # type: ignore[arg-type]
         )
     if summary.drag_latencies:

@@ -90,8 +90,13 @@ class VrProcess:
         return self.process.returncode, out, err, summary
 
 
-def start_vr(service: MonadoService, folder: Path, *args: str, name: str = "live") -> VrProcess:
-    """Start `python -m squidgets3d vr --record F --summary S --stage STAGE ARGS`."""
+def start_vr(
+    service: MonadoService, folder: Path, *args: str, name: str = "live", display: str = ""
+) -> VrProcess:
+    """Start `python -m squidgets3d vr --record F --summary S --stage STAGE ARGS`.
+
+    display: the child's DISPLAY ("" = none, whatever the test runner has: the headset view's
+    automatic binding is then EGL)."""
     recording, summary = folder / f"{name}.jsonl", folder / f"{name}.summary.json"
     process = start_python_in_runtime(
         [
@@ -99,11 +104,23 @@ def start_vr(service: MonadoService, folder: Path, *args: str, name: str = "live
             "--record", str(recording), "--summary", str(summary), *args,
         ],
         service=service,
+        extra_env={"DISPLAY": display},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )  # fmt: skip
     return VrProcess(process, recording, summary)  # type: ignore[arg-type]
+
+
+def headset_report(summary: dict) -> str:
+    """One line on a headset session's summary: binding, frames, overlays, frame time."""
+    overlays = summary["overlays_per_frame"]
+    return (
+        f"{summary['graphics']}, {summary['frames']} frames, {summary['rendered']} rendered, "
+        f"overlays per frame {min(overlays)}..{max(overlays)}, frame time p50 "
+        f"{1000 * summary['frame_time_p50']:.0f} ms p95 {1000 * summary['frame_time_p95']:.0f} ms,"
+        f" {summary['polls']} input polls meanwhile"
+    )
 
 
 def remote_controller(point: np.ndarray, *, trigger: float = 0.0, squeeze: float = 0.0):

@@ -8,7 +8,14 @@ import time
 from pathlib import Path
 
 import pytest
-from live_session_cli import HOLD, axe_handle_stroke, put_head, remote_controller, start_vr
+from live_session_cli import (
+    HOLD,
+    axe_handle_stroke,
+    headset_report,
+    put_head,
+    remote_controller,
+    start_vr,
+)
 
 from vr import read_recording
 from vr.monado import MonadoService
@@ -34,6 +41,7 @@ def test_live_headset_loop_renders_frames_with_overlays(
     assert code == 0, err
     assert summary is not None and summary["error"] is None
     assert summary["frames"] == FRAMES
+    assert summary["graphics"] == "egl"  # auto with no X display
     assert summary["rendered"] >= 20, summary["rendered"]
     overlays = summary["overlays_per_frame"]
     assert len(overlays) == FRAMES and min(overlays) > 0, overlays
@@ -41,10 +49,6 @@ def test_live_headset_loop_renders_frames_with_overlays(
     assert summary["frame_time_p50"] > 0 and summary["frame_time_p95"] >= summary["frame_time_p50"]
     recording = read_recording(vr.recording)
     assert recording.header.meta["headset_view"] is True
+    assert recording.header.meta["graphics"] == "egl"
     assert any(getattr(e, "trigger", 0.0) > 0.8 for e in recording.events)
-    print(
-        f"headset: {summary['frames']} frames, {summary['rendered']} rendered, overlays per "
-        f"frame {min(overlays)}..{max(overlays)}, frame time p50 "
-        f"{1000 * summary['frame_time_p50']:.0f} ms p95 {1000 * summary['frame_time_p95']:.0f} ms,"
-        f" {summary['polls']} input polls meanwhile"
-    )
+    print(f"headset: {headset_report(summary)}")
