@@ -601,3 +601,63 @@ def test_axe_edits_keep_the_grips(ops: list[tuple[Any, ...]]) -> None:
             accepted = feed_checked(session, event, grips=True)
             if op[0] == "junk" and (op[1] == "ghost" or t > 0.5):
                 assert not accepted
+
+
+drag_step = st.tuples(
+    st.tuples(*[st.floats(-0.03, 0.03)] * 3),  # controller offset from where it grabbed
+    st.sampled_from([1.0, 0.5, 0.7, 0.0]),  # squeeze (0.5: inside the hysteresis)
+    st.sampled_from([True, True, False]),  # tracking valid
+    st.sampled_from([None, None, "undo", "toggle_nope", "backwards", "ghost", "a"]),
+)
+
+
+@settings(
+    max_examples=6,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+@given(steps=st.lists(drag_step, min_size=1, max_size=12))
+def test_select_drag_under_random_input_keeps_the_grips(
+    steps: list[tuple[Any, float, bool, str | None]],
+) -> None:
+    """select_drag on the axe handle with random controller motion, squeeze, tracking loss
+    and actions or refused events in between: every drag edit holds the grips within 1 mm."""
+    session = Session(
+        scenes.load("axe_chopper"),
+        hands=("right",),
+        workflow="select_drag",
+        eye=[2.0, -1.0, 1.6],
+    )
+    handle = next(c for c in session.curves if c.name == "rig:axe_handle")
+    pts = handle.world_points(session.data)
+    line = np.vstack([np.linspace(pts[i], pts[i + 1], 6, endpoint=False) for i in range(3)])
+    t = 0.0
+    for p in [*line, pts[-1]]:
+        t += 0.011
+        feed_checked(session, ControllerSample(time=t, hand="right", pose=Pose(p), trigger=1.0))
+    t += 0.011
+    feed_checked(session, ControllerSample(time=t, hand="right", pose=Pose(pts[-1])))
+    assert session.feedback.selected == "rig:axe_handle"
+    grab = pts[1]
+    for offset, squeeze, valid, extra in [*steps, ((0.0, 0.0, 0.0), 0.0, True, None)]:
+        t += 0.011
+        sample = ControllerSample(
+            time=t,
+            hand="right",
+            pose=Pose(grab + np.asarray(offset)),
+            squeeze=squeeze,
+            tracking_valid=valid,
+            buttons=frozenset({"a"}) if extra == "a" else frozenset(),
+        )
+        feed_checked(session, sample, grips=True)
+        bad: object | None = {
+            "undo": ActionEvent(time=t, action="undo"),
+            "toggle_nope": ActionEvent(time=t, action="toggle_constraint", argument="nope"),
+            "backwards": ControllerSample(time=t - 0.005, hand="right", pose=Pose(grab)),
+            "ghost": ControllerSample(time=t, hand="left", pose=Pose(grab)),
+        }.get(extra or "")
+        if bad is not None:
+            accepted = feed_checked(session, bad, grips=True)
+            assert accepted == (extra == "undo")
+    assert not session.feedback.dragging
+    note(f"{sum(r.kind == 'drag' for r in session.records)} drag edits")
