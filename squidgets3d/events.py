@@ -44,7 +44,10 @@ _MAX_COORDINATE = 1000.0  # [m] nothing a person reaches is farther from the sce
 def _vector(
     value: npt.ArrayLike, size: int, what: str, bound: float = _MAX_COORDINATE
 ) -> np.ndarray:
-    raw = np.asarray(value)
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):  # ragged nesting: numpy cannot make an array of it
+        raise InputError(f"{what}: expected {size} numbers, got {value!r}") from None
     if raw.dtype.kind not in "iuf" or raw.ndim != 1:
         raise InputError(f"{what}: expected {size} numbers, got {value!r}")
     arr = raw.astype(float)

@@ -209,16 +209,22 @@ def _static_forces(
 
 
 def _root_wrench(scene: Scene, residual: np.ndarray) -> tuple[float, float]:
-    """Unsupported root (force [N], torque [N m]) from `_static_forces`."""
+    """Unsupported root (force [N], torque [N m]) from `_static_forces`; zero for a
+    character fixed to the world (no free root joint: the world carries it)."""
     root_dofs = _root_dofs(scene)
+    if root_dofs is None:
+        return 0.0, 0.0
     return float(np.linalg.norm(residual[root_dofs[:3]])), float(
         np.linalg.norm(residual[root_dofs[3:]])
     )
 
 
-def _root_dofs(scene: Scene) -> np.ndarray:
+def _root_dofs(scene: Scene) -> np.ndarray | None:
+    """The six dofs of the character's free root joint, or None if it has none."""
     m = scene.model
     j = int(m.body_jntadr[scene.character_root])
+    if j < 0 or int(m.jnt_type[j]) != int(mujoco.mjtJoint.mjJNT_FREE):
+        return None
     adr = int(m.jnt_dofadr[j])
     return np.arange(adr, adr + 6)
 

@@ -65,11 +65,11 @@ hostile_number = st.one_of(
     finite,
     st.floats(),
 )
-# a one-element list is a wrong type for a scalar; inside a vector it makes a ragged list,
-# which is the events.py bug of test_ragged_position_is_an_input_error
+# a one-element list is a wrong type for a scalar; inside a vector it makes a ragged list
 hostile_scalar = st.one_of(hostile_number, st.just([0.5]))
 hostile_vector = st.one_of(
     st.lists(hostile_number, min_size=0, max_size=5),
+    st.lists(hostile_scalar, min_size=1, max_size=4),
     st.lists(finite, min_size=0, max_size=5),
     st.lists(st.floats(-2.0, 2.0), min_size=2, max_size=4),
     st.just(None),
@@ -193,12 +193,6 @@ def test_action_and_head_refuse_bad_values(
         check_pose(h.pose)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=ValueError,
-    reason="squidgets3d/events.py: a ragged list reaches np.asarray and raises numpy's "
-    "ValueError, not InputError (not the engine's file; reported)",
-)
 def test_ragged_position_is_an_input_error() -> None:
     with pytest.raises(InputError):
         Pose([[1.0, 2.0], [3.0]])  # type: ignore[list-item]
@@ -439,13 +433,6 @@ def test_random_interleavings(
     np.testing.assert_array_equal(session.qpos, start)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=IndexError,
-    reason="squidgets3d/solve/_plausibility.py: _root_dofs assumes the character root has a "
-    "free joint; the desk lamp's is a hinge (nv=4), so every edit's plausibility report "
-    "indexes dofs 0..5 and raises IndexError (not the engine's file; reported)",
-)
 def test_an_edit_on_the_desk_lamp_reports_plausibility() -> None:
     session = lamp_session()
     rig = next(c for c in session.curves if c.name == "rig:lamp_arm")
@@ -462,7 +449,7 @@ def test_an_edit_on_the_desk_lamp_reports_plausibility() -> None:
 def test_strokes_of_zero_one_and_many_samples_on_the_lamp() -> None:
     """0 tracked samples: no stroke, no record; 1 sample: a click (selects); 100 000
     samples: one stroke keeping every sample, matched from its 128-point subsample (in
-    select_manipulate, so it selects: an edit on the lamp would hit the plausibility bug)."""
+    select_manipulate, so it selects)."""
     session = lamp_session(workflow="select_manipulate")
     rig = next(c for c in session.curves if c.name == "rig:lamp_arm")
     pts = rig.world_points(session.data)
