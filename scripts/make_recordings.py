@@ -259,15 +259,17 @@ def axis_lock(ctx: Context) -> str:
 
 
 def balance_tip(ctx: Context) -> str:
-    """The line of action selected, then pulled far back: a lean that would tip a person."""
+    """The line of action selected, then pulled far sideways: a lean that would tip a person."""
     ctx.take.action("set_workflow", "select_manipulate")
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     loa = ctx.rig("line_of_action")
     ctx.take.draw(ctx.points(loa), scale=0.5)
     ctx.take.wait(0.4)
     path = ctx.points(loa)
-    lean = np.array([-0.6, 0.0, -0.2])
-    path[1:] += np.linspace(0.0, 1.0, path.shape[0] - 1)[:, None] * lean
+    # The whole line (pelvis included) drawn 0.3 m to the character's right, its top
+    # leaning a further 0.3 m: the centre of mass would leave the feet's support.
+    lean = np.array([0.0, -0.3, -0.05])
+    path += lean + np.linspace(0.0, 1.0, path.shape[0])[:, None] * np.array([0.0, -0.3, 0.0])
     ctx.take.draw(path, scale=0.5)
     ctx.take.wait(0.4)
     ctx.expect.update(
@@ -276,9 +278,10 @@ def balance_tip(ctx: Context) -> str:
         lean=lean.tolist(),
     )
     return (
-        "select_manipulate: the line of action selected, then drawn leaning 0.6 m back and "
-        "0.2 m down at the head, a lean that would tip the character over backwards: the "
-        "solve keeps it inside the support (balance margin >= 0) and stops short of the stroke."
+        "select_manipulate: the line of action selected, then drawn 0.3 m to the character's "
+        "right with its top leaning a further 0.3 m: the centre of mass would leave the feet's "
+        "support (margin -0.10 m without balance); the solve keeps it inside with the declared "
+        "0.02 m margin and stops short of the stroke."
     )
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 from bundled_replay import (
     RECORDINGS,
     check_plausible,
@@ -58,13 +59,14 @@ def test_balance_tip_stays_balanced() -> None:
     rep.require_constrained_solve()
     record = rep.edits[-1]
     assert record.plausibility is not None
-    assert record.plausibility.balance_margin >= 0.0
+    # held at the declared 0.02 m margin: the balance constraint is what stopped the lean
+    assert record.plausibility.balance_margin == pytest.approx(0.02, abs=1e-4)
     assert dict(record.solve.violations)["balance"] <= 1e-6  # type: ignore[union-attr]
     assert not record.solve.converged  # type: ignore[union-attr]  # stopped short of the lean
     check_plausible(rep)
 
 
-def test_balance_tip_without_balance_is_no_better_balanced() -> None:
+def test_balance_tip_without_balance_tips_over() -> None:
     off = run(
         RECORDINGS / "balance_tip.jsonl",
         extra_events=(ActionEvent(0.0, "toggle_constraint", "balance"),),
@@ -73,7 +75,8 @@ def test_balance_tip_without_balance_is_no_better_balanced() -> None:
     off.require_constrained_solve()
     a, b = on.edits[-1].plausibility, off.edits[-1].plausibility
     assert a is not None and b is not None
-    assert a.balance_margin >= b.balance_margin - 1e-9
+    assert b.balance_margin < -0.05 and not b.plausible  # the same stroke tips it over
+    assert a.balance_margin > b.balance_margin + 0.05 and a.plausible
 
 
 def test_gaze_rig_curve_turns_the_head() -> None:
