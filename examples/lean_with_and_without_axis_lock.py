@@ -5,8 +5,8 @@
 The line of action is pulled 30 cm to the character's right (and 5 cm down) with the
 pelvis and legs free. Without a lock the pelvis tilts into the lean; with a rotation lock
 about world x and y on the pelvis (the scene's declared-off `keep_pelvis_level`, switched
-on) it stays exactly level and the spine does the bending. Prints the pelvis tilt and both plausibility
-tables; writes pictures (from the front) and the reports to OUT_DIR.
+on) it stays exactly level and the spine does the bending. Prints the pelvis tilt and both
+plausibility tables; writes pictures (from the front) and the reports to OUT_DIR.
 """
 
 from __future__ import annotations
