@@ -217,6 +217,8 @@ class Session:
         self.hold_seconds = float(hold_seconds)
         self.history = History()
         self.records: list[EditRecord] = []
+        self._head_time: float | None = None
+        self._action_time: float | None = None
         # Constraints the scene declares off (axis locks to switch on) start disabled.
         self.disabled_constraints: frozenset[str] = frozenset(
             c.name for c in scene.definition.default_constraints if not c.enabled
@@ -329,13 +331,28 @@ class Session:
                 )
             return self._controller(event)
         if isinstance(event, HeadSample):
+            # The head is one stream: strictly increasing times, as in a recording.
+            if self._head_time is not None and event.time <= self._head_time:
+                raise InputError(
+                    f"head sample at t={event.time} s: time must increase "
+                    f"(the previous head sample was at t={self._head_time} s)"
+                )
+            self._head_time = event.time
             if event.tracking_valid:
                 self._eye = np.array(event.pose.position)
                 if self._idle():
                     self._ensure_curves(refresh=True)
             return []
         if isinstance(event, ActionEvent):
-            return self._action(event.time, event.action, event.argument)
+            # Actions may share a time but never go backwards.
+            if self._action_time is not None and event.time < self._action_time:
+                raise InputError(
+                    f"action {event.action!r} at t={event.time} s goes backwards "
+                    f"(the previous action was at t={self._action_time} s)"
+                )
+            records = self._action(event.time, event.action, event.argument)
+            self._action_time = event.time
+            return records
         raise InputError(
             f"expected a ControllerSample, HeadSample or ActionEvent, got {type(event).__name__}"
         )

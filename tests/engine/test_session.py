@@ -345,3 +345,15 @@ def test_a_declared_off_lock_binds_once_switched_on() -> None:
     session.feed(ActionEvent(time=0.0, action="toggle_constraint", argument="keep_head_level"))
     on = editor.constraint_set(scene, session.disabled_constraints)
     assert on.is_enabled("keep_head_level") and on.is_enabled("grips")
+
+
+def test_head_and_action_times_never_go_backwards() -> None:
+    session = Session(scenes.load("axe_chopper"))
+    head = Pose((2.0, -1.0, 1.7))
+    session.feed(HeadSample(time=1.0, pose=head))
+    with pytest.raises(InputError, match=r"head sample at t=1\.0 s: time must increase"):
+        session.feed(HeadSample(time=1.0, pose=head))
+    session.feed(ActionEvent(time=2.0, action="undo"))
+    session.feed(ActionEvent(time=2.0, action="redo"))  # actions may share a time
+    with pytest.raises(InputError, match="goes backwards"):
+        session.feed(ActionEvent(time=1.5, action="undo"))
