@@ -26,6 +26,7 @@ from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
 from vr import Recording, RecordingHeader, iter_recording, read_recording, write_recording
 from vr.errors import RecordingError
+from vr.recording._codec import ACTION_FIELDS, CONTROLLER_FIELDS, CONTROLLER_OPTIONAL, HEAD_FIELDS
 
 FUZZ = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 HEADER = RecordingHeader(scene="axe_chopper", start_time="2026-12-12T15:58:28Z")
@@ -92,23 +93,9 @@ def test_random_text_lines_after_a_valid_header(text: str) -> None:
 
 
 _BASES = [CONTROLLER_LINE, HEAD_LINE, ACTION_LINE]
+# Every field name the format knows (the codec's own lists), plus random text.
 _KEYS = st.sampled_from(
-    [
-        "t",
-        "type",
-        "hand",
-        "pos",
-        "quat",
-        "trigger",
-        "squeeze",
-        "buttons",
-        "stick",
-        "valid",
-        "grip_pos",
-        "grip_quat",
-        "action",
-        "arg",
-    ]
+    sorted({*CONTROLLER_FIELDS, *CONTROLLER_OPTIONAL, *HEAD_FIELDS, *ACTION_FIELDS})
 ) | st.text(max_size=8)
 
 
