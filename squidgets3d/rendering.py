@@ -56,6 +56,13 @@ class CameraSpec:
         if self.distance <= 0:
             raise InputError(f"camera: distance must be positive, got {self.distance}")
 
+    @property
+    def eye(self) -> np.ndarray:
+        """(3,) [m] where the camera is: `distance` back from `lookat` along its view."""
+        az, el = math.radians(self.azimuth), math.radians(self.elevation)
+        forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+        return np.asarray(self.lookat, dtype=float) - self.distance * forward
+
 
 def camera_looking_from(eye: npt.ArrayLike, lookat: npt.ArrayLike) -> CameraSpec:
     """The free camera at `eye` [m] looking at `lookat` [m] (world frame, z up)."""

@@ -4,14 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import time
 from pathlib import Path
 
 import numpy as np
 
-import scenes
-from squidgets3d.cli._args import image_size, vector3
+from squidgets3d.cli._args import add_scene_arguments, image_size, scene_from_args, vector3
 from squidgets3d.curves import abstraction_curves, rig_curves
 from squidgets3d.rendering import (
     COLOURS,
@@ -36,10 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "`squidgets3d match` reads (world points of the current pose)."
         ),
     )
-    src = p.add_mutually_exclusive_group()
-    src.add_argument("--scene", default="axe_chopper", help="registered scene name (see `scenes`)")
-    src.add_argument("--mjcf", type=Path, help="any MJCF file instead of a registered scene")
-    p.add_argument("--keyframe", help="keyframe name (default: the scene's default keyframe)")
+    add_scene_arguments(p)
     p.add_argument(
         "--eye",
         type=vector3,
@@ -65,20 +60,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _default_view(scene: scenes.Scene) -> tuple[np.ndarray, np.ndarray]:
-    cam = default_camera(scene)
-    az, el = math.radians(cam.azimuth), math.radians(cam.elevation)
-    forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-    lookat = np.asarray(cam.lookat, dtype=float)
-    return lookat - cam.distance * forward, lookat
-
-
 def run(args: argparse.Namespace) -> int:
-    scene = scenes.load_mjcf(args.mjcf) if args.mjcf else scenes.load(args.scene)
-    if args.keyframe:
-        scene.reset(args.keyframe)
+    scene = scene_from_args(args)
     kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
-    default_eye, default_lookat = _default_view(scene)
+    view = default_camera(scene)
+    default_eye, default_lookat = view.eye, np.asarray(view.lookat, dtype=float)
     eye = np.asarray(args.eye, dtype=float) if args.eye is not None else default_eye
     lookat = np.asarray(args.look_at, dtype=float) if args.look_at is not None else default_lookat
     start = time.perf_counter()

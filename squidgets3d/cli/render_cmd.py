@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 import scenes
-from squidgets3d.cli._args import image_size, vector3
+from squidgets3d.cli._args import add_scene_arguments, image_size, scene_from_args, vector3
 from squidgets3d.rendering import camera_looking_from, render_image, save_png
 
 
@@ -20,10 +20,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "--look-at, or (default) one that frames the character."
         ),
     )
-    src = p.add_mutually_exclusive_group()
-    src.add_argument("--scene", default="axe_chopper", help="registered scene name (see `scenes`)")
-    src.add_argument("--mjcf", type=Path, help="render any MJCF file instead of a registered scene")
-    p.add_argument("--keyframe", help="keyframe name (default: the scene's default keyframe)")
+    add_scene_arguments(p)
     cam = p.add_mutually_exclusive_group()
     cam.add_argument("--camera", help="a named camera of the model (e.g. front, side)")
     cam.add_argument("--eye", type=vector3, metavar="X,Y,Z", help="free camera position [m]")
@@ -36,9 +33,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    scene = scenes.load_mjcf(args.mjcf) if args.mjcf else scenes.load(args.scene)
-    if args.keyframe:
-        scene.reset(args.keyframe)
+    scene = scene_from_args(args)
     camera = args.camera
     if args.eye is not None or args.look_at is not None:
         if args.eye is None or args.look_at is None:

@@ -92,10 +92,7 @@ def default_eye(scene: Scene) -> np.ndarray:
     position (framing everything that moves, from the model's default azimuth/elevation)."""
     from squidgets3d.rendering import default_camera
 
-    cam = default_camera(scene)
-    az, el = math.radians(cam.azimuth), math.radians(cam.elevation)
-    forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-    return np.asarray(cam.lookat, dtype=float) - cam.distance * forward
+    return default_camera(scene).eye
 
 
 def _subsample(points: np.ndarray, k: int) -> np.ndarray:
