@@ -1,0 +1,166 @@
+"""Writing and reading session files (docs/session-format.md)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from squidgets3d.persistence import _fields as F
+from squidgets3d.persistence._atomic import atomic_write_bytes
+from squidgets3d.persistence._decode import VersionTooNew, decode_session
+from squidgets3d.persistence._encode import FORMAT_NAME, encode_session, session_text
+from squidgets3d.persistence._saved import SavedSession
+from squidgets3d.persistence.errors import SessionFileError, SessionVersionError
+
+
+def session_bytes(saved: SavedSession) -> bytes:
+    """The bytes of the session file of `saved` (exactly what `write_session_file` writes).
+
+    Raises:
+        SessionFileError: `saved` cannot be saved (names the field, e.g. `states[2].qpos`
+            for a NaN, and what is valid).
+    """
+    return _session_bytes(saved, "saved session")
+
+
+def _session_bytes(saved: SavedSession, name: str) -> bytes:
+    if not isinstance(saved, SavedSession):
+        raise SessionFileError(
+            f"{name}: cannot save a {type(saved).__name__}; expected a SavedSession"
+        )
+    try:
+        return session_text(encode_session(saved)).encode("utf-8")
+    except F.FieldError as exc:
+        raise SessionFileError(f"{name}: cannot save: {_where(exc)}{exc.message}") from None
+
+
+def write_session_file(path: str | os.PathLike[str], saved: SavedSession) -> None:
+    """Write `saved` to `path` as a session file, atomically.
+
+    A crash or kill at any moment leaves either the previous file or the complete new one
+    (see `atomic_write_bytes`), which is what autosave relies on. Everything written reads
+    back with `read_session_file` bit for bit (`SavedSession.same_as`).
+
+    Raises:
+        SessionFileError: `saved` cannot be saved (names the field, e.g. `states[2].qpos`
+            for a NaN) or the file cannot be written; the file is then untouched.
+    """
+    target = Path(path)
+    data = _session_bytes(saved, str(target))
+    try:
+        atomic_write_bytes(target, data)
+    except OSError as exc:
+        raise SessionFileError(f"{target}: cannot write: {exc.strerror or exc}") from exc
+
+
+def _where(exc: F.FieldError) -> str:
+    return f"field {exc.path!r}: " if exc.path else ""
+
+
+class _ConstantRefused(Exception):
+    pass
+
+
+class _DuplicateField(Exception):
+    pass
+
+
+def _refuse_constant(token: str) -> Any:
+    raise _ConstantRefused(token)
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    obj = dict(pairs)
+    if len(obj) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateField(key)
+            seen.add(key)
+    return obj
+
+
+def _loads(text: str) -> Any:
+    return json.loads(text, parse_constant=_refuse_constant, object_pairs_hook=_no_duplicates)
+
+
+def _first_line_format(text: str) -> Any:
+    """The `format` of the first line when the text is JSON Lines (a recording), else None."""
+    try:
+        first = _loads(text.split("\n", 1)[0])
+    except (ValueError, RecursionError, _ConstantRefused, _DuplicateField):
+        return None
+    return first.get("format") if isinstance(first, dict) else None
+
+
+def parse_session_text(text: str, name: str) -> SavedSession:
+    """A `SavedSession` from the text of a session file; `name` names it in errors."""
+    if not text.strip():
+        raise SessionFileError(
+            f"{name}: empty file; expected a session file (a JSON object with format "
+            f"{FORMAT_NAME!r})"
+        )
+    try:
+        obj = _loads(text)
+    except _ConstantRefused as exc:
+        raise SessionFileError(
+            f"{name}: {exc.args[0]} is not a valid number; session files hold finite numbers only"
+        ) from None
+    except _DuplicateField as exc:
+        raise SessionFileError(
+            f"{name}: field {exc.args[0]!r}: given twice in one object"
+        ) from None
+    except json.JSONDecodeError as exc:
+        if exc.msg == "Extra data":
+            fmt = _first_line_format(text)
+            if fmt is not None:
+                raise SessionFileError(
+                    f"{name}: foreign file: JSON Lines whose first line has format "
+                    f"{F.show(fmt)}, not a session file (format {FORMAT_NAME!r})"
+                ) from None
+        raise SessionFileError(
+            f"{name}: not valid JSON (a truncated or damaged file?): {exc.msg} at line "
+            f"{exc.lineno} column {exc.colno}"
+        ) from None
+    except RecursionError:
+        raise SessionFileError(f"{name}: JSON nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer with thousands of digits
+        raise SessionFileError(f"{name}: invalid JSON value: {exc}") from None
+    try:
+        return decode_session(obj)
+    except VersionTooNew as exc:
+        raise SessionVersionError(f"{name}: {_where(exc)}{exc.message}") from None
+    except F.FieldError as exc:
+        raise SessionFileError(f"{name}: {_where(exc)}{exc.message}") from None
+
+
+def read_session_file(path: str | os.PathLike[str]) -> SavedSession:
+    """Read and check a whole session file; changes nothing anywhere.
+
+    Returns the `SavedSession` with `source` set to `path`. Check it against the scene it
+    is loaded into with `check_against_scene` before applying it.
+
+    Raises:
+        SessionFileError: the first problem, naming the file, the field path (e.g.
+            `states[3].qpos`), what was received and what is valid: not JSON or truncated,
+            a foreign file (a recording, other JSON), unknown or missing fields, wrong
+            types, non-finite numbers, indices out of range, invalid canvases, bookmarks or
+            chains.
+        SessionVersionError: the file is of a newer format version (a `SessionFileError`).
+    """
+    source = Path(path)
+    try:
+        data = source.read_bytes()
+    except OSError as exc:
+        raise SessionFileError(f"{source}: cannot open: {exc.strerror or exc}") from exc
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SessionFileError(
+            f"{source}: not valid UTF-8 at byte {exc.start + 1} (a truncated or damaged file, "
+            "or not a session file)"
+        ) from None
+    return replace(parse_session_text(text, str(source)), source=source)
