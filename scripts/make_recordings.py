@@ -250,7 +250,8 @@ def axis_lock(ctx: Context) -> str:
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     _upright(ctx, -5.0)
     ctx.take.wait(0.4)
-    ctx.expect.update(kinds=["one_stroke"], curves=["rig:line_of_action"])
+    # the toggle is an undoable step of its own: a "constraint" record
+    ctx.expect.update(kinds=["constraint", "one_stroke"], curves=[None, "rig:line_of_action"])
     return (
         "The line of action drawn 5 degrees more upright while the head is kept level: the "
         "scene's declared-off lock keep_head_level (no rotation about world x and y) is "

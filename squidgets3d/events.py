@@ -31,8 +31,20 @@ Action = Literal[
     "next_candidate",  # replace the selection by the next-best match
     "deselect",
     "toggle_constraint",  # argument: constraint name
+    "new_canvas",  # a bookmark canvas for the selected curve's attributes, beside it
+    "toggle_canvas",  # argument: canvas name (show or hide it)
+    "delete_bookmark",  # argument: bookmark name
+    "delete_chain",  # argument: chain name
 ]
 ACTIONS: tuple[str, ...] = get_args(Action)
+# Actions whose argument is a required non-empty string; every other action takes none.
+ACTIONS_WITH_ARGUMENT: tuple[str, ...] = (
+    "set_workflow",
+    "toggle_constraint",
+    "toggle_canvas",
+    "delete_bookmark",
+    "delete_chain",
+)
 
 Workflow = Literal["one_stroke", "select_manipulate", "select_drag"]
 WORKFLOWS: tuple[str, ...] = get_args(Workflow)
@@ -196,7 +208,7 @@ class ActionEvent:
         object.__setattr__(self, "time", _time(self.time, "action.time"))
         if self.action not in ACTIONS:
             raise InputError(f"action.action: unknown {self.action!r}; known: {list(ACTIONS)}")
-        needs_argument = self.action in ("set_workflow", "toggle_constraint")
+        needs_argument = self.action in ACTIONS_WITH_ARGUMENT
         if needs_argument and not (isinstance(self.argument, str) and self.argument):
             raise InputError(
                 f"action {self.action!r} needs a name as argument, got {self.argument!r}"

@@ -96,6 +96,19 @@ class Editor(Protocol):
         """Begin a drag of vertices `points` (v,) from pose `qpos` (nq,)."""
         ...
 
+    def restore(
+        self,
+        scene: Scene,
+        target: np.ndarray,
+        curve: SquidgetCurve,
+        *,
+        disabled_constraints: frozenset[str] = frozenset(),
+    ) -> EditOutcome:
+        """The pose nearest to `target` (nq,) over the curve's attribute set that satisfies
+        the constraints: `target` itself, bit for bit, when it already does (a bookmark
+        restored onto the pose it was drawn at)."""
+        ...
+
 
 ConstraintChoice = Literal["default", "none"]
 
@@ -192,6 +205,58 @@ class ConstrainedEditor:
             tol=self.tol,
         )
         return _ConstrainedDrag(solver, f"{self.solver}_drag")
+
+    def restore(
+        self,
+        scene: Scene,
+        target: np.ndarray,
+        curve: SquidgetCurve,
+        *,
+        disabled_constraints: frozenset[str] = frozenset(),
+    ) -> EditOutcome:
+        """See `Editor.restore`.
+
+        The constraints are bound at `target` (feet planted where the target puts them,
+        locks holding its values), so only the absolute ones act: joint limits, the grips
+        and other MJCF equalities, clearance and balance. When one is violated, the solve
+        minimises the distance to `target` (the curve's own points are given zero weight:
+        a bookmark curve stays on its canvas) within the constraints.
+        """
+        q = np.array(target, dtype=float)
+        cs = self.constraint_set(scene, disabled_constraints)
+        if cs is None:
+            return EditOutcome(q, 0.0, True, (), f"{self.solver}_restore", status="target")
+        bound = cs.build(scene, q)
+        bound.update(q)
+        if bound.feasible():
+            violations = tuple(sorted((k, float(v)) for k, v in bound.violations().items()))
+            return EditOutcome(
+                q, 0.0, True, violations, f"{self.solver}_restore", status="target_feasible"
+            )
+        result = solve_curve_fit(
+            scene,
+            curve,
+            np.asarray(curve.local_points)
+            if np.all(curve.bodies == 0)
+            else _world(scene, q, curve),
+            constraints=cs,
+            weights=np.zeros(len(curve)),
+            regularization=1.0,
+            q0=q,
+            max_iters=self.max_iters,
+            tol=self.tol,
+        )
+        return EditOutcome.from_result(result, f"{self.solver}_restore")
+
+
+def _world(scene: Scene, qpos: np.ndarray, curve: SquidgetCurve) -> np.ndarray:
+    """(k, 3) [m] the curve's world points at pose `qpos` (the scene's pose is unchanged)."""
+    import mujoco
+
+    data = mujoco.MjData(scene.model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(scene.model, data)
+    return curve.world_points(data)
 
 
 class _ConstrainedDrag:

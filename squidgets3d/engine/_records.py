@@ -18,6 +18,13 @@ EditKind = (
     "correction",
     "undo",
     "redo",
+    "bookmark",
+    "restore",
+    "chain",
+    "scrub",
+    "delete",
+    "canvas",
+    "constraint",
 )
 
 
@@ -47,7 +54,12 @@ class EditRecord:
     """One completed interaction step.
 
     kind: "select" (selection only), "one_stroke", "manipulate", "drag", "correction"
-    (next candidate re-applied a one-stroke edit) or "nothing_selected". `curve` is the
+    (next candidate re-applied a one-stroke edit), "nothing_selected", "undo", "redo", or a
+    bookmark step (docs/bookmarks.md): "bookmark" (drawn), "restore" (a bookmark's pose set),
+    "chain" (bookmarks chained), "scrub" (a chain's parameter set), "delete" (a bookmark or
+    chain), "canvas" (made, shown or hidden), "constraint" (toggled). `subject` names what a
+    bookmark, canvas or constraint step is about ("bookmark_1", "chain_1", "poses", "grips").
+    `curve` is the
     selected curve's name (None when nothing was selected), `energy` its match energy,
     `alternates` the next-best (name, energy) pairs. `qpos_before`/`qpos_after` (nq,) are
     equal for steps that do not edit; `solve` and `plausibility` are None for them.
@@ -65,12 +77,14 @@ class EditRecord:
     qpos_before: np.ndarray = field(repr=False)
     qpos_after: np.ndarray = field(repr=False)
     plausibility: PlausibilityReport | None = field(default=None, repr=False)
+    subject: str | None = None
 
     def same_as(self, other: EditRecord) -> bool:
         """Bit-for-bit equality (stroke, names, energies, poses)."""
         return (
             (self.time, self.workflow, self.kind, self.curve, self.energy, self.alternates)
             == (other.time, other.workflow, other.kind, other.curve, other.energy, other.alternates)
+            and self.subject == other.subject
             and (self.stroke == other.stroke if self.stroke is not None else other.stroke is None)
             and repr(self.solve) == repr(other.solve)
             and repr(self.plausibility) == repr(other.plausibility)

@@ -8,17 +8,34 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from scenes import Scene
+from squidgets3d.bookmarks import (
+    Board,
+    Bookmark,
+    Canvas,
+    Chain,
+    blend,
+    board_curves,
+    board_item,
+    canvas_facing,
+    closest_parameter,
+    with_values,
+)
 from squidgets3d.curves import CurveSet, SquidgetCurve, abstraction_curves, rig_curves
+from squidgets3d.curves._attributes import attribute_joints
+from squidgets3d.engine._canvas_gesture import canvas_gesture
 from squidgets3d.engine._editor import ConstrainedEditor, DragHandle, Editor, EditOutcome
 from squidgets3d.engine._history import History
 from squidgets3d.engine._records import EditRecord, Feedback, SolveSummary
+from squidgets3d.engine._state import SessionState
 from squidgets3d.engine._stroke import Stroke, StrokeBuilder
 from squidgets3d.engine._targets import vertex_targets
 from squidgets3d.errors import InputError
@@ -45,6 +62,8 @@ SQUEEZE_RELEASE = 0.4
 EYE_MOVE_THRESHOLD = 0.10
 # Matches considered when picking the selection and its alternates (see Session._distinct).
 ALTERNATE_POOL = 12
+# A bookmark keeps at most this many points of the stroke it was drawn with.
+BOOKMARK_POINTS = 64
 
 
 @dataclass
@@ -65,8 +84,11 @@ class _Drag:
     start_rot: np.ndarray  # (3, 3) controller orientation when the drag began
     start_pos: np.ndarray  # (3,) [m] controller position when the drag began
     qpos_before: np.ndarray
-    handle: DragHandle
+    handle: DragHandle | None  # None for a chain scrub (each sample restores a blend)
+    state_before: SessionState
     last: EditOutcome | None = None
+    chain: str | None = None  # scrubbing along this chain's path
+    parameter: float = 0.0
 
 
 def rig_body_attributes(scene: Scene) -> dict[str, list[str]]:
@@ -111,6 +133,16 @@ def _rotation(quat: np.ndarray) -> np.ndarray:
 def _reindexed(m: CurveMatch, index: int) -> CurveMatch:
     """The same match pointing at curve `index` of a new curve list."""
     return replace(m, index=index)
+
+
+def _registered() -> tuple[str, ...]:
+    import scenes
+
+    return scenes.available()
+
+
+def _source(scene: Scene) -> str | None:
+    return str(scene.source) if scene.source is not None else None
 
 
 def _click_match(index: int, world: np.ndarray, point: np.ndarray) -> CurveMatch:
@@ -162,6 +194,11 @@ class Session:
         live_interval: [s] of event time between live-match updates while drawing.
         stroke_points / live_points: strokes are subsampled to this many points for
             matching (the recorded stroke keeps every sample).
+        board: the canvases, bookmarks and chains to start with (default: the scene's
+            canvases, nothing drawn).
+        autosave: a session file (docs/session-format.md) rewritten atomically after every
+            change of the document (edit, bookmark, toggle, undo, redo), so a crash loses at
+            most the step in progress.
     """
 
     def __init__(
@@ -181,6 +218,8 @@ class Session:
         live_interval: float = 1.0 / 30.0,
         stroke_points: int = 128,
         live_points: int = 16,
+        board: Board | None = None,
+        autosave: str | os.PathLike[str] | None = None,
     ) -> None:
         if workflow not in WORKFLOWS:
             raise InputError(f"unknown workflow {workflow!r}; known: {list(WORKFLOWS)}")
@@ -189,6 +228,12 @@ class Session:
         self.data: mujoco.MjData = scene.data
         self._fixed = curves is not None
         self._abstraction = bool(abstraction) and curves is None
+        self.board: Board = (
+            board
+            if board is not None
+            else Board.from_canvases(Canvas.from_spec(c) for c in scene.definition.canvases)
+        )
+        self.autosave: Path | None = Path(autosave) if autosave is not None else None
         self._rig = list(curves) if curves is not None else list(rig_curves(scene))
         self._set_curves(self._rig)
         self._attribute_overrides = rig_body_attributes(scene)
@@ -242,11 +287,15 @@ class Session:
         mujoco.mj_kinematics(self.model, self.data)
 
     # ----------------------------------------------------------------- curves
-    def _set_curves(self, curves: Sequence[SquidgetCurve]) -> None:
+    def _set_curves(self, base: Sequence[SquidgetCurve]) -> None:
+        """Selectable curves: `base` (abstraction and rig curves), then the board's
+        bookmarks and chain paths on visible canvases."""
+        curves = [*base, *board_curves(self.board, self.model)]
         names = [c.name for c in curves]
         if not curves or len(set(names)) != len(names):
             raise InputError(f"curves: need at least one, with unique names; got {names}")
-        self.curves: list[SquidgetCurve] = list(curves)
+        self._base_curves = list(base)
+        self.curves: list[SquidgetCurve] = curves
         self.curve_set = CurveSet(self.curves)
         self._closed = [c.closed for c in self.curves]
         self._bodies = [frozenset(int(b) for b in c.bodies) for c in self.curves]
@@ -271,30 +320,114 @@ class Session:
             *abstraction_curves(self.scene, eye, attributes=self._attribute_overrides),
             *self._rig,
         ]
-        sel = self._selection
-        if sel is not None:  # keep the selection (and its alternates) valid across the update
-            names = {c.name: i for i, c in enumerate(new)}
-            kept = self.curves[sel.index]
-            if kept.name not in names:
-                new.append(kept)
-                names[kept.name] = len(new) - 1
-            sel.index = names[kept.name]
-            sel.match = _reindexed(sel.match, sel.index)
-            sel.alternates = [
-                _reindexed(a, names[self.curves[a.index].name])
-                for a in sel.alternates
-                if self.curves[a.index].name in names
-            ]
-        self._set_curves(new)
+        self._replace_curves(new)
         self.curve_eye = np.array(eye)
         self.curve_updates += 1
         log.debug("abstraction curves for eye %s: %d curves", eye.tolist(), len(new))
+
+    def _replace_curves(self, base: list[SquidgetCurve]) -> None:
+        """New base curves (or a changed board), keeping the selection and its alternates
+        valid by name; a selected curve that is gone stays selectable until deselected,
+        unless it was a bookmark or chain that no longer exists (then nothing is selected)."""
+        old = self.curves
+        sel = self._selection
+        kept = old[sel.index] if sel is not None else None
+        if kept is not None and board_item(kept.name) is not None:
+            if kept.name not in {c.name for c in board_curves(self.board, self.model)}:
+                self._selection, sel, kept = None, None, None
+        if kept is not None and kept.name not in {c.name for c in base} | {
+            c.name for c in board_curves(self.board, self.model)
+        }:
+            base = [*base, kept]
+        self._set_curves(base)
+        if sel is not None and kept is not None:
+            names = {c.name: i for i, c in enumerate(self.curves)}
+            sel.index = names[kept.name]
+            sel.match = _reindexed(sel.match, sel.index)
+            sel.alternates = [
+                _reindexed(a, names[old[a.index].name])
+                for a in sel.alternates
+                if old[a.index].name in names
+            ]
 
     # ----------------------------------------------------------------- public
     @property
     def qpos(self) -> np.ndarray:
         """(nq,) a copy of the current pose."""
         return self.data.qpos.copy()
+
+    @property
+    def state(self) -> SessionState:
+        """The document now: pose, board and constraint settings (what undo restores)."""
+        return SessionState(self.data.qpos, self.board, self.disabled_constraints)
+
+    def _commit(self, label: str, before: SessionState) -> None:
+        """Record the change from `before` to the state now in the history; autosave."""
+        self.history.push(label, before, self.state)
+        self._autosave()
+
+    def _restore_state(self, state: SessionState) -> None:
+        """Make `state` the document (undo, redo, load): pose, board, constraints."""
+        self.disabled_constraints = state.disabled_constraints
+        board_changed = state.board is not self.board
+        self.board = state.board
+        self._set_pose(np.array(state.qpos))
+        if board_changed:
+            self._replace_curves(self._base_curves)
+
+    def _set_board(self, board: Board) -> None:
+        self.board = board
+        self._replace_curves(self._base_curves)
+
+    def _autosave(self) -> None:
+        if self.autosave is not None:
+            self.save(self.autosave)
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the session (scene, workflow, document and whole history) to a session
+        file, atomically (docs/session-format.md). Returns the path."""
+        from squidgets3d.persistence import write_session_file
+
+        write_session_file(path, self.saved())
+        return Path(path)
+
+    def saved(self) -> object:
+        """The session as a `persistence.SavedSession` value."""
+        from squidgets3d.persistence import SavedSession
+
+        return SavedSession(
+            scene=self.scene.name,
+            mjcf=None if self.scene.name in _registered() else _source(self.scene),
+            workflow=self.workflow,
+            state=self.state,
+            done=self.history.done,
+            undone=self.history.undone,
+        )
+
+    def load(self, path: str | os.PathLike[str]) -> None:
+        """Replace the document and history by a session file's. The file is read and
+        checked against this session's scene completely first: a damaged or foreign file
+        raises `SessionFileError` (an InputError) and leaves the session as it was."""
+        from squidgets3d.persistence import check_against_scene, read_session_file
+
+        saved = read_session_file(path)
+        check_against_scene(saved, self.scene)
+        if saved.scene != self.scene.name:
+            from squidgets3d.persistence import SessionFileError
+
+            raise SessionFileError(
+                f"{path}: field 'scene': the file is for scene {saved.scene!r}, "
+                f"this session edits {self.scene.name!r}"
+            )
+        self._end_drag_silently()
+        self._selection, self._nothing, self._live = None, False, None
+        self.workflow = saved.workflow
+        self.history = History.from_entries(saved.done, saved.undone)
+        self._restore_state(saved.state)
+        self._replace_curves(self._base_curves)
+
+    def _end_drag_silently(self) -> None:
+        self._drag = None
 
     @property
     def feedback(self) -> Feedback:
@@ -405,6 +538,9 @@ class Session:
     def _stroke(self, stroke: Stroke) -> list[EditRecord]:
         # the stroke was drawn over the curves shown while drawing: match those; a head that
         # moved meanwhile updates them at its next sample
+        canvas = self._canvas_taking(stroke.points)
+        if canvas is not None:  # drawn on a canvas: a bookmark gesture (docs/bookmarks.md)
+            return [self._canvas_stroke(stroke, canvas)]
         sel = self._selection
         if self.workflow == "one_stroke":
             if sel is not None and sel.pending:
@@ -426,6 +562,11 @@ class Session:
         best, rest = found[0], list(found[1:])
         pending = self.workflow == "one_stroke" and not edit
         self._selection = _Selection(best.index, best, rest, pending, applied_edit=edit)
+        if self.curves[best.index].kind == "bookmark":  # selecting a bookmark restores it
+            self._selection.pending = False
+            if not edit and board_item(self.curves[best.index].name)[0] == "chain":  # type: ignore[index]
+                return self._record(stroke.times[-1], "select", stroke, best, q, q, None)
+            return self._activate(stroke.times[-1], stroke, best)
         if not edit:
             return self._record(stroke.times[-1], "select", stroke, best, q, q, None)
         return self._apply(stroke.times[-1], "one_stroke", stroke, best)
@@ -450,6 +591,8 @@ class Session:
         points = _subsample(stroke.points, self.stroke_points)
         curve = self.curves[index]
         world = curve.world_points(self.data)
+        if curve.kind == "bookmark":  # a chain: the pose where the stroke ends along it
+            return self._activate(stroke.times[-1], stroke, _click_match(index, world, points[-1]))
         if stroke.click:  # a click moves the curve's nearest point onto the click point
             return self._apply(
                 stroke.times[-1],
@@ -484,8 +627,11 @@ class Session:
         return self._apply(stroke.times[-1], "manipulate", stroke, match)
 
     def _apply(self, time: float, kind: str, stroke: Stroke | None, m: CurveMatch) -> EditRecord:
-        before = self.qpos
         curve = self.curves[m.index]
+        if curve.kind == "bookmark":  # bookmarks and chains restore poses, they do not move
+            return self._activate(time, stroke, m)
+        state = self.state
+        before = self.qpos
         points, targets = vertex_targets(
             curve.world_points(self.data),
             curve.closed,
@@ -502,7 +648,7 @@ class Session:
             disabled_constraints=self.disabled_constraints,
         )
         self._set_pose(outcome.qpos)
-        self.history.push(f"{kind}:{curve.name}", before, self.qpos)
+        self._commit(f"{kind}:{curve.name}", state)
         return self._record(time, kind, stroke, m, before, self.qpos, outcome, len(points))
 
     def _report(self, before: np.ndarray, after: np.ndarray) -> PlausibilityReport:
@@ -518,11 +664,14 @@ class Session:
         after: np.ndarray,
         outcome: EditOutcome | None,
         points: int = 0,
+        *,
+        subject: str | None = None,
+        curve: str | None = None,
     ) -> EditRecord:
         sel = self._selection
         alternates = (
             tuple((self.curves[a.index].name, a.energy) for a in sel.alternates)
-            if sel is not None and m is not None and kind != "manipulate"
+            if sel is not None and m is not None and kind not in ("manipulate", "restore", "scrub")
             else ()
         )
         solve = (
@@ -544,13 +693,14 @@ class Session:
             workflow=self.workflow,
             kind=kind,
             stroke=stroke,
-            curve=self.curves[m.index].name if m is not None else None,
+            curve=self.curves[m.index].name if m is not None else curve,
             energy=m.energy if m is not None else None,
             alternates=alternates,
             solve=solve,
             qpos_before=before,
             qpos_after=after,
             plausibility=self._report(before, after) if outcome is not None else None,
+            subject=subject,
         )
         self.records.append(record)
         log.debug("%s %s %s", kind, record.curve, record.energy)
@@ -560,6 +710,190 @@ class Session:
         self.data.qpos[:] = qpos
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
+
+    # ---------------------------------------------------------------- bookmarks
+    def _canvas_taking(self, points: np.ndarray) -> Canvas | None:
+        """The visible canvas a stroke is drawn on (the nearest, if several), or None."""
+        taking = [c for c in self.board.visible_canvases() if c.takes(points)]
+        if not taking:
+            return None
+        return min(taking, key=lambda c: float(np.mean(np.abs(c.plane_coords(points)[1]))))
+
+    def _canvas_stroke(self, stroke: Stroke, canvas: Canvas) -> EditRecord:
+        points = _subsample(stroke.points, self.stroke_points)
+        time = stroke.times[-1]
+        gesture = canvas_gesture(
+            self.board,
+            canvas,
+            points,
+            click=stroke.click,
+            model=self.model,
+            eye=self._eye,
+            weights=self._weights("select"),
+        )
+        q = self.qpos
+        if gesture is None:
+            self._nothing = True
+            return self._record(time, "nothing_selected", stroke, None, q, q, None)
+        self._nothing = False
+        if gesture.kind == "bookmark":
+            assert gesture.points is not None
+            return self._new_bookmark(time, stroke, canvas, gesture.points)
+        if gesture.kind == "chain":
+            return self._new_chain(time, stroke, canvas, gesture.names)
+        if gesture.kind in ("delete_bookmark", "delete_chain"):
+            kind = "bookmark" if gesture.kind == "delete_bookmark" else "chain"
+            return self._delete(time, stroke, kind, gesture.names[0])
+        name = gesture.names[0]
+        prefix = "bookmark:" if gesture.kind == "restore" else "chain:"
+        index = next(i for i, c in enumerate(self.curves) if c.name == prefix + name)
+        match = _click_match(index, self.curves[index].world_points(self.data), points[-1])
+        if gesture.energy is not None:
+            match = replace(match, energy=gesture.energy, click=False)
+        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
+        if gesture.kind == "restore":
+            return self._restore_bookmark(time, stroke, name, match)
+        assert gesture.parameter is not None
+        return self._scrub(time, stroke, name, gesture.parameter, match)
+
+    def _activate(self, time: float, stroke: Stroke | None, m: CurveMatch) -> EditRecord:
+        """A bookmark curve was selected or manipulated: restore it, or scrub a chain to
+        the stroke's end."""
+        item = board_item(self.curves[m.index].name)
+        assert item is not None
+        if item[0] == "bookmark":
+            return self._restore_bookmark(time, stroke, item[1], m)
+        end = stroke.points[-1] if stroke is not None else m.stroke_points[-1]
+        parameter = closest_parameter(self.board.path(item[1]), np.asarray(end))
+        return self._scrub(time, stroke, item[1], parameter, m)
+
+    def _restore_bookmark(
+        self, time: float, stroke: Stroke | None, name: str, m: CurveMatch
+    ) -> EditRecord:
+        bookmark = self.board.bookmark(name)
+        state, before = self.state, self.qpos
+        target = with_values(self.model, before, bookmark.qpos, bookmark.joints)
+        outcome = self.editor.restore(
+            self.scene,
+            target,
+            self.curves[m.index],
+            disabled_constraints=self.disabled_constraints,
+        )
+        self._set_pose(outcome.qpos)
+        self._commit(f"restore:{name}", state)
+        return self._record(time, "restore", stroke, m, before, self.qpos, outcome, subject=name)
+
+    def chain_pose(
+        self, chain: str, parameter: float, base: np.ndarray | None = None
+    ) -> np.ndarray:
+        """(nq,) the blend of a chain at `parameter` in [0, 1] on `base` (default: the pose
+        now), before the constraints: the two bookmarks around it, blended (hinges
+        linearly, quaternions by slerp) over the joints both store."""
+        point = self.board.chain_point(chain, parameter)
+        a, b = self.board.bookmark(point.first), self.board.bookmark(point.second)
+        joints = tuple(j for j in a.joints if j in set(b.joints))
+        base = self.qpos if base is None else base
+        return blend(self.model, base, a.qpos, b.qpos, point.weight, joints)
+
+    def _chain_restore(self, chain: str, parameter: float, base: np.ndarray) -> EditOutcome:
+        curve = next(c for c in self.curves if c.name == f"chain:{chain}")
+        return self.editor.restore(
+            self.scene,
+            self.chain_pose(chain, parameter, base),
+            curve,
+            disabled_constraints=self.disabled_constraints,
+        )
+
+    def _scrub(
+        self,
+        time: float,
+        stroke: Stroke | None,
+        name: str,
+        parameter: float,
+        m: CurveMatch | None,
+    ) -> EditRecord:
+        state, before = self.state, self.qpos
+        outcome = self._chain_restore(name, parameter, before)
+        self._set_pose(outcome.qpos)
+        chain = self.board.chain(name)
+        self._set_board(self.board.with_chain(replace(chain, parameter=parameter)))
+        self._commit(f"scrub:{name}", state)
+        return self._record(
+            time,
+            "scrub",
+            stroke,
+            m,
+            before,
+            self.qpos,
+            outcome,
+            subject=name,
+            curve=f"chain:{name}",
+        )
+
+    def _canvas_joints(self, canvas: Canvas) -> tuple[str, ...]:
+        ids = sorted(attribute_joints(self.scene, canvas.attributes))
+        return tuple(mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ids)
+
+    def _new_bookmark(
+        self, time: float, stroke: Stroke, canvas: Canvas, points: np.ndarray
+    ) -> EditRecord:
+        state, q = self.state, self.qpos
+        name = self.board.new_name("bookmark")
+        bookmark = Bookmark(
+            name, canvas.name, _subsample(points, BOOKMARK_POINTS), q, self._canvas_joints(canvas)
+        )
+        self._set_board(self.board.with_bookmark(bookmark))
+        self._commit(f"bookmark:{name}", state)
+        self._selection = None
+        return self._record(
+            time, "bookmark", stroke, None, q, q, None, subject=name, curve=f"bookmark:{name}"
+        )
+
+    def _new_chain(
+        self, time: float, stroke: Stroke, canvas: Canvas, names: tuple[str, ...]
+    ) -> EditRecord:
+        state, q = self.state, self.qpos
+        name = self.board.new_name("chain")
+        self._set_board(self.board.with_chain(Chain(name, canvas.name, names)))
+        self._commit(f"chain:{name}", state)
+        index = next(i for i, c in enumerate(self.curves) if c.name == f"chain:{name}")
+        match = _click_match(index, self.curves[index].world_points(self.data), stroke.points[-1])
+        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
+        return self._record(
+            time, "chain", stroke, None, q, q, None, subject=name, curve=f"chain:{name}"
+        )
+
+    def _delete(self, time: float, stroke: Stroke | None, kind: str, name: str) -> EditRecord:
+        state, q = self.state, self.qpos
+        board = (
+            self.board.without_bookmark(name)
+            if kind == "bookmark"
+            else self.board.without_chain(name)
+        )  # an unknown name raises InputError, nothing changed
+        self._set_board(board)
+        self._commit(f"delete:{name}", state)
+        return self._record(
+            time, "delete", stroke, None, q, q, None, subject=name, curve=f"{kind}:{name}"
+        )
+
+    def _new_canvas(self, time: float) -> EditRecord:
+        sel = self._selection
+        if sel is None or self.curves[sel.index].kind == "bookmark":
+            raise InputError(
+                "new_canvas: select a curve first; the canvas stores that curve's attributes"
+            )
+        curve = self.curves[sel.index]
+        eye = self._eye if self._eye is not None else self._default_eye
+        if eye is None:
+            eye = self._default_eye = default_eye(self.scene)
+        state, q = self.state, self.qpos
+        name = self.board.new_name("canvas")
+        canvas = canvas_facing(
+            name, eye, curve.world_points(self.data).mean(axis=0), tuple(curve.joint_names)
+        )
+        self._set_board(self.board.with_canvas(canvas))
+        self._commit(f"canvas:{name}", state)
+        return self._record(time, "canvas", None, None, q, q, None, subject=name)
 
     # ---------------------------------------------------------------- drag
     def _drag_step(self, s: ControllerSample) -> list[EditRecord]:
@@ -576,44 +910,91 @@ class Session:
                 and s.tracking_valid
                 and not self._builders[s.hand].drawing
             ):
-                curve = self.curves[sel.index]
-                world = curve.world_points(self.data)
-                m = sel.match
-                points, _ = vertex_targets(
-                    world, curve.closed, m.curve_params, m.curve_points, m.curve_points
-                )
-                handle = self.editor.start_drag(
-                    self.scene,
-                    self.qpos,
-                    curve,
-                    points,
-                    disabled_constraints=self.disabled_constraints,
-                )
-                self._drag = _Drag(
-                    s.hand,
-                    sel.index,
-                    points,
-                    world[points].copy(),
-                    _rotation(pose.orientation),
-                    np.array(pose.position),
-                    self.qpos,
-                    handle,
-                )
+                self._drag = self._start_drag(s.hand, sel, pose)
             return []
         if drag.hand != s.hand or not s.tracking_valid:
             return []
-        rot = _rotation(pose.orientation) @ drag.start_rot.T
-        targets = (drag.start_points - drag.start_pos) @ rot.T + np.asarray(pose.position)
-        drag.last = drag.handle.update(targets)
+        if drag.chain is not None:  # scrub: the controller's nearest point on the path
+            path = self.board.path(drag.chain)
+            drag.parameter = closest_parameter(path, np.asarray(pose.position))
+            drag.last = self._chain_restore(drag.chain, drag.parameter, drag.qpos_before)
+        else:
+            assert drag.handle is not None
+            rot = _rotation(pose.orientation) @ drag.start_rot.T
+            targets = (drag.start_points - drag.start_pos) @ rot.T + np.asarray(pose.position)
+            drag.last = drag.handle.update(targets)
         self._set_pose(drag.last.qpos)
         return []
+
+    def _start_drag(self, hand: str, sel: _Selection, pose: object) -> _Drag | None:
+        curve = self.curves[sel.index]
+        item = board_item(curve.name) if curve.kind == "bookmark" else None
+        position = np.array(pose.position)  # type: ignore[attr-defined]
+        rotation = _rotation(pose.orientation)  # type: ignore[attr-defined]
+        if item is not None:
+            if item[0] != "chain":  # a discrete bookmark has nothing to drag
+                return None
+            return _Drag(
+                hand,
+                sel.index,
+                np.zeros(0, dtype=int),
+                np.zeros((0, 3)),
+                rotation,
+                position,
+                self.qpos,
+                None,
+                self.state,
+                chain=item[1],
+                parameter=self.board.chain(item[1]).parameter,
+            )
+        world = curve.world_points(self.data)
+        m = sel.match
+        points, _ = vertex_targets(
+            world, curve.closed, m.curve_params, m.curve_points, m.curve_points
+        )
+        handle = self.editor.start_drag(
+            self.scene,
+            self.qpos,
+            curve,
+            points,
+            disabled_constraints=self.disabled_constraints,
+        )
+        return _Drag(
+            hand,
+            sel.index,
+            points,
+            world[points].copy(),
+            rotation,
+            position,
+            self.qpos,
+            handle,
+            self.state,
+        )
 
     def _end_drag(self, time: float) -> list[EditRecord]:
         drag, self._drag = self._drag, None
         if drag is None or drag.last is None:
             return []
+        if drag.chain is not None:
+            chain = self.board.chain(drag.chain)
+            self._set_board(self.board.with_chain(replace(chain, parameter=drag.parameter)))
+            self._commit(f"scrub:{chain.name}", drag.state_before)
+            sel = self._selection
+            match = sel.match if sel is not None else None
+            return [
+                self._record(
+                    time,
+                    "scrub",
+                    None,
+                    match,
+                    drag.qpos_before,
+                    self.qpos,
+                    drag.last,
+                    subject=chain.name,
+                )
+            ]
+        self._commit(f"drag:{self.curves[drag.index].name}", drag.state_before)
         sel = self._selection
-        self.history.push(f"drag:{self.curves[drag.index].name}", drag.qpos_before, self.qpos)
         match = sel.match if sel is not None else None
         return [
             self._record(
@@ -643,9 +1024,12 @@ class Session:
         elif action in ("undo", "redo"):
             entry = self.history.undo() if action == "undo" else self.history.redo()
             if entry is not None:
-                self._set_pose(entry.before if action == "undo" else entry.after)
                 self._selection = None
-                out.append(self._record(time, action, None, None, q, self.qpos, None))
+                self._restore_state(entry.before if action == "undo" else entry.after)
+                self._autosave()
+                out.append(
+                    self._record(time, action, None, None, q, self.qpos, None, subject=entry.label)
+                )
         elif action == "next_candidate":
             out.extend(self._next_candidate(time))
         elif action == "toggle_constraint":
@@ -653,7 +1037,21 @@ class Session:
                 raise InputError(
                     f"unknown constraint {argument!r}; known: {list(self._constraint_names)}"
                 )
+            before = self.state
             self.disabled_constraints = self.disabled_constraints ^ {argument}
+            self._commit(f"constraint:{argument}", before)
+            out.append(self._record(time, "constraint", None, None, q, q, None, subject=argument))
+        elif action == "toggle_canvas":
+            canvas = self.board.canvas(str(argument))
+            before = self.state
+            self._set_board(self.board.with_canvas(canvas.with_visible(not canvas.visible)))
+            self._commit(f"canvas:{canvas.name}", before)
+            out.append(self._record(time, "canvas", None, None, q, q, None, subject=canvas.name))
+        elif action == "new_canvas":
+            out.append(self._new_canvas(time))
+        elif action in ("delete_bookmark", "delete_chain"):
+            kind = "bookmark" if action == "delete_bookmark" else "chain"
+            out.append(self._delete(time, None, kind, str(argument)))
         else:
             raise InputError(f"unknown action {action!r}")
         return out
@@ -670,5 +1068,5 @@ class Session:
             return [self._record(time, "select", None, new, q, q, None)]
         entry = self.history.undo()
         if entry is not None:
-            self._set_pose(entry.before)
+            self._restore_state(entry.before)
         return [self._apply(time, "correction", self.records[-1].stroke, new)]

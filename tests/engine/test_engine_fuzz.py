@@ -26,6 +26,7 @@ from squidgets3d.engine import Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import (
     ACTIONS,
+    ACTIONS_WITH_ARGUMENT,
     BUTTONS,
     WORKFLOWS,
     ActionEvent,
@@ -181,7 +182,7 @@ def test_action_and_head_refuse_bad_values(
     if a is not None:
         assert isinstance(a.time, float) and math.isfinite(a.time) and a.time >= 0.0
         assert a.action in ACTIONS
-        if a.action in ("set_workflow", "toggle_constraint"):
+        if a.action in ACTIONS_WITH_ARGUMENT:
             assert isinstance(a.argument, str) and a.argument
         else:
             assert a.argument is None

@@ -317,7 +317,9 @@ def test_bad_events_keep_edits() -> None:
     session.feed(ActionEvent(time=6.5, action="toggle_constraint", argument="keep_head_level"))
     assert "keep_head_level" not in session.disabled_constraints
     np.testing.assert_array_equal(session.qpos, q)
-    assert len(session.records) == 1 and session.history.can_undo
+    # the two accepted toggles are undoable steps with records of their own
+    assert [r.kind for r in session.records] == ["one_stroke", "constraint", "constraint"]
+    assert session.history.can_undo
 
 
 def test_menu_cycles_workflow_and_options_checked() -> None:

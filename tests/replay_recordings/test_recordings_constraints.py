@@ -38,7 +38,8 @@ def test_axis_lock_keeps_the_head_level_exactly() -> None:
     rep = replay("axis_lock")
     check_selection(rep)
     rep.require_constrained_solve()
-    (record,) = rep.edits
+    toggle, record = rep.edits
+    assert (toggle.kind, toggle.subject) == ("constraint", "keep_head_level")
     violations = dict(record.solve.violations)  # type: ignore[union-attr]
     assert violations["keep_head_level"] < 1e-9
     assert np.max(np.abs(_head_tilt(rep, record.qpos_after))) < 1e-6

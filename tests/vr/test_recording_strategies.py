@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from squidgets3d.events import (
     ACTIONS,
+    ACTIONS_WITH_ARGUMENT,
     BUTTONS,
     WORKFLOWS,
     ActionEvent,
@@ -97,7 +98,7 @@ def event_at(time: float, stream: str) -> st.SearchStrategy[InputEvent]:
             argument=st.sampled_from(WORKFLOWS)
             if action == "set_workflow"
             else unicode_text
-            if action == "toggle_constraint"
+            if action in ACTIONS_WITH_ARGUMENT
             else st.none(),
         )
     )

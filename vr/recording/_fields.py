@@ -12,7 +12,7 @@ import math
 from types import MappingProxyType
 from typing import Any
 
-from squidgets3d.events import ACTIONS, BUTTONS, HANDS
+from squidgets3d.events import ACTIONS, ACTIONS_WITH_ARGUMENT, BUTTONS, HANDS
 
 MAX_TIME = 1.0e6
 """Largest event time [s] since the start of the recording (about 11.6 days)."""
@@ -165,10 +165,6 @@ def text(value: Any, field: str) -> str:
             field, f"string is not valid Unicode (lone surrogate): {show(value)}"
         ) from exc
     return value
-
-
-ACTIONS_WITH_ARGUMENT = ("set_workflow", "toggle_constraint")
-"""Actions whose `arg` is a required string; every other action has `arg` null."""
 
 
 def action(value: Any) -> str:

@@ -1,0 +1,134 @@
+"""What a stroke drawn on a canvas asks for (docs/bookmarks.md, "Gestures").
+
+In this order, on the canvas's own bookmarks and chains (everything in its plane):
+1. scratch-out: going back and forth across one bookmark or chain path at least
+   `SCRATCH_CROSSINGS` times deletes it (a bookmark before the chain path through it);
+2. crossing two or more bookmarks chains them, in crossing order;
+3. a stroke or click over a bookmark or along a chain path (its points within
+   `ON_CURVE` of it, on average, in the plane) that also matches it selects it: a bookmark
+   restores its pose; along a chain, the pose at the stroke's end;
+4. crossing a chain path sets its parameter where the stroke crosses it;
+5. any other stroke (not a click) becomes a new bookmark: the stroke projected onto the
+   canvas. A click on empty canvas does nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import mujoco
+import numpy as np
+
+from squidgets3d.bookmarks import (
+    SCRATCH_CROSSINGS,
+    Board,
+    Canvas,
+    board_curves,
+    board_item,
+    closest_parameter,
+    crossing_order,
+    parameter_at_crossing,
+)
+from squidgets3d.matching import MatchWeights, match_curves
+
+# [m] mean in-plane distance of a stroke's points from a bookmark (or chain path) for the
+# stroke to be drawn over it: bookmarks a hand-width apart never compete.
+ON_CURVE = 0.03
+
+GestureKind = Literal["delete_bookmark", "delete_chain", "chain", "restore", "scrub", "bookmark"]
+
+
+@dataclass(frozen=True, eq=False)
+class CanvasGesture:
+    """kind; names: the bookmark(s) or chain it is about (for "chain", the bookmarks in
+    order); parameter: the chain parameter for "scrub"; points: (k, 3) [m] the new
+    bookmark's curve (the stroke projected onto the canvas); energy: the match energy of a
+    selection."""
+
+    kind: GestureKind
+    names: tuple[str, ...] = ()
+    parameter: float | None = None
+    points: np.ndarray | None = field(default=None, repr=False)
+    energy: float | None = None
+
+
+def canvas_gesture(
+    board: Board,
+    canvas: Canvas,
+    points: np.ndarray,
+    *,
+    click: bool,
+    model: mujoco.MjModel,
+    eye: np.ndarray | None,
+    weights: MatchWeights,
+) -> CanvasGesture | None:
+    """The gesture stroke `points` (n, 3) [m] makes on `canvas`, or None (a click on
+    nothing)."""
+    marks, chains = board.on_canvas(canvas.name)
+    uv = canvas.plane_coords(points)[0]
+    items: list[tuple[str, str]] = [("bookmark", b.name) for b in marks]
+    items += [("chain", c.name) for c in chains]
+    shapes = [canvas.plane_coords(b.points)[0] for b in marks]
+    shapes += [canvas.plane_coords(board.path(c))[0] for c in chains]
+    order = crossing_order(uv, shapes) if not click else []
+    scratched = [(n, items[i][0] == "bookmark", i) for i, n in order if n >= SCRATCH_CROSSINGS]
+    if scratched:
+        _, _, i = max(scratched)  # most crossings; a bookmark before the path through it
+        kind, name = items[i]
+        return CanvasGesture("delete_bookmark" if kind == "bookmark" else "delete_chain", (name,))
+    crossed = [items[i][1] for i, _ in order if items[i][0] == "bookmark"]
+    if len(crossed) >= 2:
+        return CanvasGesture("chain", tuple(dict.fromkeys(crossed)))
+    curves = [
+        c
+        for c in board_curves(board, model)
+        if _on(board_item(c.name), items)
+        and _mean_distance(uv, canvas.plane_coords(c.local_points)[0]) <= ON_CURVE
+    ]
+    if curves:
+        found = match_curves(
+            points,
+            [np.asarray(c.local_points) for c in curves],
+            weights=weights,
+            eye=eye,
+            top_k=1,
+        )
+        if found:
+            item = board_item(curves[found[0].index].name)
+            assert item is not None
+            if item[0] == "bookmark":
+                return CanvasGesture("restore", (item[1],), energy=found[0].energy)
+            path = canvas.plane_coords(board.path(item[1]))[0]
+            return CanvasGesture(
+                "scrub",
+                (item[1],),
+                parameter=closest_parameter(path, uv[-1]),
+                energy=found[0].energy,
+            )
+    for i, _ in order:
+        if items[i][0] == "chain":
+            path = canvas.plane_coords(board.path(items[i][1]))[0]
+            parameter = parameter_at_crossing(uv, path)
+            if parameter is not None:
+                return CanvasGesture("scrub", (items[i][1],), parameter=parameter)
+    if click:
+        return None
+    return CanvasGesture("bookmark", points=canvas.project(points))
+
+
+def _mean_distance(points: np.ndarray, polyline: np.ndarray) -> float:
+    """Mean distance [m] of 2D `points` (n, 2) from 2D `polyline` (m, 2)."""
+    if polyline.shape[0] == 1:
+        return float(np.mean(np.linalg.norm(points - polyline[0], axis=1)))
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    t = np.einsum("pij,ij->pi", points[:, None, :] - a[None], ab) / np.maximum(
+        np.einsum("ij,ij->i", ab, ab), 1e-300
+    )
+    near = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
+    return float(np.mean(np.min(np.linalg.norm(points[:, None, :] - near, axis=2), axis=1)))
+
+
+def _on(item: tuple[str, str] | None, items: list[tuple[str, str]]) -> bool:
+    return item is not None and item in items
