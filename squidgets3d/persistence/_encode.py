@@ -65,7 +65,9 @@ def _floats(a: Any, path: str) -> list[float]:
     arr = np.asarray(a, dtype=float)
     if not np.all(np.isfinite(arr)):
         bad = int(np.flatnonzero(~np.isfinite(arr.reshape(-1)))[0])
-        raise F.FieldError(path, f"values must be finite; value {bad} is {arr.reshape(-1)[bad]!r}")
+        raise F.FieldError(
+            path, f"values must be finite; value {bad} is {float(arr.reshape(-1)[bad])!r}"
+        )
     return arr.tolist()
 
 

@@ -26,7 +26,9 @@ def stroke(centre: np.ndarray, k: int, seed: int) -> np.ndarray:
     """(k, 3) [m] a wiggly stroke in the plane y = centre[1] around `centre`."""
     rng = np.random.default_rng(seed)
     t = np.linspace(-0.1, 0.1, k)
-    return centre + np.column_stack([t, np.zeros(k), 0.02 * np.sin(20 * t) + rng.normal(0, 1e-3, k)])
+    return centre + np.column_stack(
+        [t, np.zeros(k), 0.02 * np.sin(20 * t) + rng.normal(0, 1e-3, k)]
+    )
 
 
 def axe_board(n_marks: int = 3) -> Board:
