@@ -14,6 +14,7 @@ import pytest
 from _session_fixtures import axe_scene, axe_session
 
 from squidgets3d.bookmarks import Board
+from squidgets3d.engine._history import HistoryEntry
 from squidgets3d.engine._state import SessionState
 from squidgets3d.errors import InputError
 from squidgets3d.persistence import (
@@ -314,7 +315,7 @@ def test_writing_refuses_what_cannot_be_read_back(tmp_path: Path) -> None:
     assert path.read_text() == "old"
     short = SavedSession.from_scene(
         scene, workflow="one_stroke", state=SessionState(scene.qpos, Board()),
-        done=(axe_session(1, 0).done[0].__class__("x", SessionState(q[:10], Board()), SessionState(scene.qpos, Board())),),  # noqa: E501
+        done=(HistoryEntry("x", SessionState(q[:10], Board()), SessionState(scene.qpos, Board())),),
     )  # fmt: skip
     with pytest.raises(SessionFileError, match=r"field 'done\[0\]\.before\.qpos': expected 49"):
         write_session_file(path, short)
