@@ -73,9 +73,12 @@ class CurveSetup(NamedTuple):
     base: CurveView
 
 
-def setup_curve(stroke: PreparedStroke, curve: CurveGeometry) -> CurveSetup:
-    """Resample ``curve`` at about the stroke's spacing (see ``curve_spacing``)."""
-    spacing = curve_spacing(float(curve.params[-1]), stroke.spacing)
+def setup_curve(
+    stroke: PreparedStroke, curve: CurveGeometry, spacing: float | None = None
+) -> CurveSetup:
+    """Resample ``curve`` at about the stroke's spacing (``spacing``, see ``curve_spacing``)."""
+    if spacing is None:
+        spacing = curve_spacing(float(curve.params[-1]), stroke.spacing)
     if curve.closed:
         return CurveSetup(spacing, closed_view(curve.polyline, curve.params, spacing, 0.0, 1.0))
     return CurveSetup(spacing, open_view(curve.polyline, curve.params, spacing))

@@ -161,7 +161,32 @@ def _windowed_distances(
     the view's segments within ``window`` [m] of their corresponding parameters ``u (k,)``
     and inside the matched part ``[u_lo, u_hi]``. At least the distance to the whole curve,
     so the pruning bound still holds."""
-    points = view.points @ metric.T
+    params = view.params
+    reach_hi = np.minimum(u + window, u_hi)
+    reach_lo = np.maximum(u - window, u_lo)
+    seg_lo = np.maximum(params[:-1], u_lo)
+    seg_hi = np.minimum(params[1:], u_hi)
+    # Only the segments some sample may use (a contiguous run, as parameters increase).
+    usable = np.flatnonzero(
+        (seg_lo <= reach_hi.max()) & (seg_hi >= reach_lo.min()) & (seg_hi >= seg_lo)
+    )
+    if usable.size:
+        first, stop = int(usable[0]), int(usable[-1]) + 1
+        seg_lo, seg_hi = seg_lo[first:stop], seg_hi[first:stop]
+        allowed = (seg_lo[None, :] <= reach_hi[:, None]) & (seg_hi[None, :] >= reach_lo[:, None])
+        allowed &= (seg_hi >= seg_lo)[None, :]
+        if allowed.any(axis=1).all():
+            return np.sqrt(
+                np.where(
+                    allowed, _segment_d2(view.points[first : stop + 1] @ metric.T, probes), np.inf
+                ).min(axis=1)
+            )
+    # Rows with no segment allowed (a degenerate matched part) fall back to the whole view.
+    return np.sqrt(_segment_d2(view.points @ metric.T, probes).min(axis=1))
+
+
+def _segment_d2(points: np.ndarray, probes: np.ndarray) -> np.ndarray:
+    """Squared distances ``(k, m - 1)`` of ``probes (k, 3)`` from the segments of ``points``."""
     a = points[:-1]
     ab = points[1:] - a
     len2 = np.einsum("ij,ij->i", ab, ab)
@@ -169,19 +194,10 @@ def _windowed_distances(
     t = np.divide(
         np.einsum("kij,ij->ki", rel, ab),
         len2,
-        out=np.zeros((u.shape[0], a.shape[0])),
+        out=np.zeros((probes.shape[0], a.shape[0])),
         where=len2 > 0,
     )
     np.maximum(t, 0.0, out=t)
     np.minimum(t, 1.0, out=t)
     diff = rel - t[:, :, None] * ab[None, :, :]
-    d2 = np.einsum("kij,kij->ki", diff, diff)
-    seg_lo = np.maximum(view.params[:-1], u_lo)
-    seg_hi = np.minimum(view.params[1:], u_hi)
-    allowed = (seg_lo[None, :] <= np.minimum(u + window, u_hi)[:, None]) & (
-        seg_hi[None, :] >= np.maximum(u - window, u_lo)[:, None]
-    )
-    allowed &= (seg_hi >= seg_lo)[None, :]
-    # Rows with no segment allowed (a degenerate matched part) fall back to the whole view.
-    allowed |= ~allowed.any(axis=1, keepdims=True)
-    return np.sqrt(np.where(allowed, d2, np.inf).min(axis=1))
+    return np.einsum("kij,kij->ki", diff, diff)

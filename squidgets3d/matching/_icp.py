@@ -43,7 +43,8 @@ class _Targets(NamedTuple):
     """``K`` target polylines padded to one vertex count (the last vertex repeated)."""
 
     vertices: np.ndarray  # (K, M, 3)
-    squared: np.ndarray  # (K, M)
+    columns: np.ndarray  # (K, 3, M) the vertices transposed
+    squared: np.ndarray  # (K, M) their squared norms, infinite for the padding
     params: np.ndarray  # (K, M)
     steps: np.ndarray  # (K, M - 1, 3)
     inverse2: np.ndarray  # (K, M - 1)
@@ -69,9 +70,16 @@ def _targets(polylines: list[tuple[np.ndarray, np.ndarray]]) -> _Targets:
     ends = np.concatenate([steps[:, :1], vertices[:, 2:] - vertices[:, :-2], steps[:, -1:]], axis=1)
     norm = np.sqrt(np.einsum("kij,kij->ki", ends, ends))
     units = np.divide(ends, norm[..., None], out=np.zeros_like(ends), where=norm[..., None] > 0)
+    # The padding is never nearest: a matrix product's rounding may depend on where a column
+    # sits (vectorised blocks and their tails), so its copies of the last vertex might not tie
+    # with it, and a target's results would depend on the batch it is aligned in.
+    squared = np.einsum("kij,kij->ki", vertices, vertices)
+    for k, (points, _) in enumerate(polylines):
+        squared[k, points.shape[0] :] = np.inf
     return _Targets(
         vertices,
-        np.einsum("kij,kij->ki", vertices, vertices),
+        np.swapaxes(vertices, 1, 2),
+        squared,
         params,
         steps,
         np.divide(1.0, step2, out=np.zeros_like(step2), where=step2 > 0),
@@ -90,8 +98,8 @@ def _unit_clip(x: np.ndarray) -> np.ndarray:
 def _project(points: np.ndarray, t: _Targets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Closest points ``(K, n, 3)`` on the two segments at each point's nearest vertex, their
     parameters ``(K, n)`` and the blended unit tangents there ``(K, n, 3)``."""
-    d2 = t.squared[:, None, :] - 2.0 * points @ np.swapaxes(t.vertices, 1, 2)
-    nearest = np.argmin(d2, axis=2)  # ties go to the first vertex, never to the padding
+    d2 = t.squared[:, None, :] - 2.0 * points @ t.columns
+    nearest = np.argmin(d2, axis=2)  # never the padding (its squared norm is infinite)
     k = np.arange(points.shape[0])[:, None]
     ahead = np.minimum(nearest, t.last)  # segment starting at the vertex
     behind = np.maximum(nearest - 1, 0)  # segment ending at it

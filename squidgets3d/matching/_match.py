@@ -19,10 +19,11 @@ from squidgets3d.matching._prepare import (
     MAX_CURVE_SAMPLES,
     MAX_CURVE_SPACING,
     PreparedStroke,
+    curve_spacing,
     depth_metric,
     prepare_stroke,
 )
-from squidgets3d.matching._prune import energy_lower_bounds
+from squidgets3d.matching._prune import energy_lower_bounds, refined_lower_bounds
 from squidgets3d.matching._result import CurveMatch, EnergyTerms
 from squidgets3d.matching._rigid import homogeneous, kabsch
 from squidgets3d.matching._validate import CheckedInput, check_inputs
@@ -37,9 +38,8 @@ from squidgets3d.polyline import (
 _log = logging.getLogger(__name__)
 
 _DEFAULT_WEIGHTS = MatchWeights.preset("one_stroke")
-# Candidates aligned by one batched ICP: few first (the best is usually among them and then
-# prunes the rest), more in later batches.
-_FIRST_BATCH = 1
+# Curves given the exact bound at a time, and aligned by one batched ICP at most.
+_CHUNK = 8
 _BATCH = 4
 
 
@@ -103,22 +103,21 @@ def _match_curves(
     # Work relative to the stroke's centre: rounding then does not depend on where the scene
     # sits (translation invariance to the last bits that decide nearest neighbours).
     origin = checked.stroke.mean(axis=0)
-    stacked = checked.stacked - origin
     checked = checked._replace(
         stroke=checked.stroke - origin,
-        stacked=stacked,
-        curves=_Slices(stacked, checked.starts),
+        curves=_Slices(checked.stacked, checked.starts, origin),
         eye=None if checked.eye is None else checked.eye - origin,
     )
-    return [_moved(m, origin) for m in _match_centred(checked, weights, prune)]
+    return [_moved(m, origin) for m in _match_centred(checked, origin, weights, prune)]
 
 
 class _Slices(Sequence[np.ndarray]):
-    """The curves as views into the stacked vertices, made only when asked for (most are
-    pruned without being looked at)."""
+    """The curves relative to ``origin``, made from the stacked vertices only when asked for
+    (most are pruned without being looked at)."""
 
-    def __init__(self, stacked: np.ndarray, starts: np.ndarray) -> None:
+    def __init__(self, stacked: np.ndarray, starts: np.ndarray, origin: np.ndarray) -> None:
         self._stacked = stacked
+        self._origin = origin
         self._bounds = np.append(starts, stacked.shape[0]).tolist()
 
     def __len__(self) -> int:
@@ -137,7 +136,7 @@ class _Slices(Sequence[np.ndarray]):
             index += len(self)
         if not 0 <= index < len(self):
             raise IndexError(index)
-        return self._stacked[self._bounds[index] : self._bounds[index + 1]]
+        return self._stacked[self._bounds[index] : self._bounds[index + 1]] - self._origin
 
 
 def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:
@@ -152,7 +151,11 @@ def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:
     )
 
 
-def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) -> list[CurveMatch]:
+def _match_centred(
+    checked: CheckedInput, origin: np.ndarray, weights: MatchWeights, prune: bool
+) -> list[CurveMatch]:
+    """:func:`match_curves` on input relative to ``origin`` (``checked.stacked`` is not:
+    the curves that matter are moved as needed)."""
     points = drop_duplicate_points(checked.stroke)
     metric = depth_metric(checked.eye, points.mean(axis=0), weights.depth)
     input_params = arc_length_params(points)
@@ -162,6 +165,8 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
             energy_lower_bounds(
                 click[None, :],
                 checked.stacked,
+                checked.columns,
+                origin,
                 checked.starts,
                 checked.longest,
                 _metric_or_none(metric),
@@ -204,6 +209,8 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
         bounds = energy_lower_bounds(
             prepared.spatial,
             checked.stacked,
+            checked.columns,
+            origin,
             checked.starts,
             checked.longest + view_spacing,
             _metric_or_none(metric),
@@ -217,32 +224,61 @@ def _match_centred(checked: CheckedInput, weights: MatchWeights, prune: bool) ->
     limit = checked.max_energy
     examined = 0
     samples, _ = icp_samples(prepared)
+    mapped_samples = prepared.spatial @ metric.T
+    mapped_corners = (
+        points_at_arc_length(prepared.points, corners.params, params=prepared.params) @ metric.T
+    )
     position = 0
     while position < count and bounds[order[position]] <= limit:
-        # ICP for a batch of the next candidates at once (numpy overhead is paid once).
-        size = _FIRST_BATCH if position == 0 else _BATCH
-        batch = [int(i) for i in order[position : position + size] if bounds[i] <= limit]
-        position += len(batch)
-        geometries = [_geometry(checked.curves[i], bool(checked.closed[i]), metric) for i in batch]
-        setups = [setup_curve(prepared, g) for g in geometries]
-        fits = icp_many(
-            samples,
-            [(s.base.points, s.base.params) for s in setups],
-            [not g.closed for g in geometries],
-            [s.spacing for s in setups],
-        )
-        for index, geometry, setup, fit in zip(batch, geometries, setups, fits, strict=True):
-            if bounds[index] > limit:
-                break
-            examined += 1
-            result = match_curve(prepared, corners, geometry, metric, weights, setup, fit)
-            if result.energy > checked.max_energy:
-                continue
-            scored.append((result.energy, index, result, geometry))
-            if checked.top_k is not None and len(scored) >= checked.top_k:
-                scored.sort(key=lambda item: (item[0], item[1]))
-                del scored[checked.top_k :]
-                limit = min(checked.max_energy, scored[-1][0])
+        # The best curve by the coarse bound first, alone (it is usually the match, and then
+        # prunes the rest); then the next few get the exact, tighter bound and are aligned in
+        # batches (numpy's overhead paid once a batch) in the order of that bound.
+        size = 1 if position == 0 else _CHUNK
+        chunk = [int(i) for i in order[position : position + size] if bounds[i] <= limit]
+        position += len(chunk)
+        geometries = {
+            i: _geometry(checked.curves[i], bool(checked.closed[i]), metric) for i in chunk
+        }
+        spacings = {
+            i: curve_spacing(float(geometries[i].params[-1]), prepared.spacing) for i in chunk
+        }
+        if prune and position > 1:
+            refined = refined_lower_bounds(
+                mapped_samples,
+                mapped_corners,
+                [geometries[i].metric_polyline for i in chunk],
+                0.5 * np.array([spacings[i] for i in chunk]),
+                weights.translation,
+                weights.corner,
+            )
+            fine = dict(zip(chunk, refined.tolist(), strict=True))
+            queue = sorted(chunk, key=lambda i: fine[i])
+        else:
+            fine = {i: float(bounds[i]) for i in chunk}
+            queue = chunk
+        while queue and fine[queue[0]] <= limit:
+            batch = [i for i in queue[:_BATCH] if fine[i] <= limit]
+            queue = queue[_BATCH:]
+            setups = [setup_curve(prepared, geometries[i], spacings[i]) for i in batch]
+            fits = icp_many(
+                samples,
+                [(s.base.points, s.base.params) for s in setups],
+                [not geometries[i].closed for i in batch],
+                [s.spacing for s in setups],
+            )
+            for index, setup, fit in zip(batch, setups, fits, strict=True):
+                if fine[index] > limit:
+                    continue
+                examined += 1
+                geometry = geometries[index]
+                result = match_curve(prepared, corners, geometry, metric, weights, setup, fit)
+                if result.energy > checked.max_energy:
+                    continue
+                scored.append((result.energy, index, result, geometry))
+                if checked.top_k is not None and len(scored) >= checked.top_k:
+                    scored.sort(key=lambda item: (item[0], item[1]))
+                    del scored[checked.top_k :]
+                    limit = min(checked.max_energy, scored[-1][0])
     _log.debug("matched %d of %d curves fully", examined, count)
     scored.sort(key=lambda item: (item[0], item[1]))
     if checked.top_k is not None:

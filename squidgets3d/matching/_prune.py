@@ -25,6 +25,8 @@ import numpy as np
 def energy_lower_bounds(
     samples: np.ndarray,
     stacked: np.ndarray,
+    columns: np.ndarray,
+    origin: np.ndarray,
     starts: np.ndarray,
     longest: np.ndarray,
     metric: np.ndarray | None,
@@ -34,8 +36,12 @@ def energy_lower_bounds(
     """Lower bounds ``(C,)`` of the energies of the ``C`` curves.
 
     Args:
-        samples: ``(k, 3)`` [m] the stroke samples of the spatial energy.
-        stacked: ``(N, 3)`` [m] every curve's vertices, curve after curve.
+        samples: ``(k, 3)`` [m] the stroke samples of the spatial energy, relative to
+            ``origin``.
+        stacked: ``(N, 3)`` [m] every curve's vertices, curve after curve (not relative to
+            ``origin``: only the vertices that matter are moved).
+        columns: ``(3, N)`` the same, transposed (contiguous).
+        origin: ``(3,)`` [m] the stroke's centre, which the computation is relative to.
         starts: ``(C,)`` index of each curve's first vertex in ``stacked``.
         longest: ``(C,)`` [m] each curve's longest segment (the closing one included), plus
             the spacing of its resampling when the energy measures distances to that. The
@@ -47,10 +53,10 @@ def energy_lower_bounds(
     """
     probes = samples if metric is None else samples @ metric.T
     if np.isfinite(limit) and starts.shape[0] > 1:
-        # The sphere around each curve's bounding box (two reductions, no per-vertex work).
-        columns = np.ascontiguousarray(stacked.T)  # reductions along rows are much faster
-        low = np.minimum.reduceat(columns, starts, axis=1).T
-        high = np.maximum.reduceat(columns, starts, axis=1).T
+        # The sphere around each curve's bounding box (row-wise reductions, no per-vertex
+        # work; min(x) - o is exactly min(x - o), rounding being monotonic).
+        low = np.minimum.reduceat(columns, starts, axis=1).T - origin
+        high = np.maximum.reduceat(columns, starts, axis=1).T - origin
         centres = 0.5 * (low + high)
         radii = 0.5 * np.sqrt(np.einsum("ci,ci->c", high - low, high - low))
         mapped = centres if metric is None else centres @ metric.T
@@ -69,14 +75,14 @@ def energy_lower_bounds(
                 counts = ends[keep] - starts[keep]
                 bounds[keep] = _fine_bounds(
                     probes,
-                    stacked[rows],
+                    stacked[rows] - origin,
                     np.concatenate([[0], np.cumsum(counts)[:-1]]),
                     longest[keep],
                     metric,
                     translation,
                 )
             return bounds
-    return _fine_bounds(probes, stacked, starts, longest, metric, translation)
+    return _fine_bounds(probes, stacked - origin, starts, longest, metric, translation)
 
 
 def _fine_bounds(
@@ -99,3 +105,61 @@ def _fine_bounds(
     slack = np.sqrt(np.maximum(nearest, 0.0)) - 0.5 * longest[None, :]
     # A little below the exact bound, for floating-point rounding of the energies.
     return translation * np.maximum(slack, 0.0).mean(axis=0) * (1.0 - 1e-9) - 1e-12
+
+
+def refined_lower_bounds(
+    samples: np.ndarray,
+    corners: np.ndarray,
+    polylines: list[np.ndarray],
+    slacks: np.ndarray,
+    translation: float,
+    corner: float,
+) -> np.ndarray:
+    """Tighter lower bounds ``(K,)`` of the energies of ``K`` curves, from exact distances.
+
+    The spatial energy measures each stroke sample's distance to chords of the curve's
+    resampling (or, beyond the matched part, to the curve itself). Those chords join points
+    of the curve ``h`` apart along it, so every chord point lies within ``h / 2`` of the
+    curve: ``d(p, chords) >= d(p, curve) - h / 2`` (also under the depth metric, which never
+    lengthens a vector). Every stroke corner costs either ``corner`` (left out) or at least
+    ``translation x`` its distance to a point of the resampled curve (matched), so
+
+        energy >= translation * mean_k max(0, d(p_k) - h/2)
+                  + sum_i min(corner, translation * max(0, d(o_i) - h/2)).
+
+    Args:
+        samples: ``(k, 3)`` the spatial energy's stroke samples, mapped by the depth metric.
+        corners: ``(m, 3)`` the stroke's corner points, mapped by the depth metric.
+        polylines: ``K`` curve polylines ``(M_i, 3)`` (closed ones with the first point
+            repeated last), mapped by the depth metric.
+        slacks: ``(K,)`` [m] each curve's ``h / 2``.
+        translation, corner: the weights [1/m], [1].
+    """
+    probes = np.concatenate([samples, corners]) if corners.shape[0] else samples
+    size = max(p.shape[0] for p in polylines)
+    vertices = np.empty((len(polylines), size, 3))
+    for k, points in enumerate(polylines):
+        vertices[k, : points.shape[0]] = points
+        vertices[k, points.shape[0] :] = points[-1]
+    start = vertices[:, :-1]
+    step = vertices[:, 1:] - start
+    len2 = np.einsum("kmi,kmi->km", step, step)
+    # |p - a - t s|^2 = |p - a|^2 - 2 t (p - a).s + t^2 |s|^2, from matrix products.
+    along = probes @ np.swapaxes(step, 1, 2)  # (K, n, M - 1): p.s
+    along -= np.einsum("kmi,kmi->km", start, step)[:, None, :]  # (p - a).s
+    t = np.divide(along, len2[:, None, :], out=np.zeros_like(along), where=len2[:, None, :] > 0)
+    np.maximum(t, 0.0, out=t)
+    np.minimum(t, 1.0, out=t)
+    d2 = probes @ np.swapaxes(start, 1, 2)
+    d2 *= -2.0
+    d2 += np.einsum("kmi,kmi->km", start, start)[:, None, :]
+    d2 += np.einsum("ni,ni->n", probes, probes)[None, :, None]  # |p - a|^2
+    d2 -= t * (2.0 * along - t * len2[:, None, :])
+    # The expansion loses ~1e-16 m^2 to cancellation: 1e-7 m off each distance covers it.
+    distance = np.sqrt(np.maximum(d2.min(axis=2), 0.0)) - 1e-7
+    slack = np.maximum(distance - slacks[:, None], 0.0)
+    k = samples.shape[0]
+    bounds = translation * slack[:, :k].mean(axis=1)
+    if probes.shape[0] > k:
+        bounds += np.minimum(corner, translation * slack[:, k:]).sum(axis=1)
+    return bounds * (1.0 - 1e-9) - 1e-12

@@ -15,14 +15,14 @@ from squidgets3d.matching._weights import MatchWeights
 
 class CheckedInput(NamedTuple):
     """Validated input: ``stroke (n, 3)``, ``curves`` list of ``(m_i, 3)``, their vertices
-    ``stacked (N, 3)`` with ``starts (C,)``, ``closed (C,)`` bools, the ``longest (C,)``
-    segment of each curve [m] and its ``lengths (C,)`` [m] (closing segment included),
-    ``eye (3,)`` or None,
-    ``top_k``, ``max_energy``."""
+    ``stacked (N, 3)`` (and transposed, ``columns (3, N)``) with ``starts (C,)``, ``closed
+    (C,)`` bools, the ``longest (C,)`` segment of each curve [m] and its ``lengths (C,)`` [m]
+    (closing segment included), ``eye (3,)`` or None, ``top_k``, ``max_energy``."""
 
     stroke: np.ndarray
     curves: Sequence[np.ndarray]
     stacked: np.ndarray
+    columns: np.ndarray
     starts: np.ndarray
     closed: np.ndarray
     longest: np.ndarray
@@ -37,6 +37,19 @@ def _float_array(value: npt.ArrayLike, name: str) -> np.ndarray:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise MatchInputError(f"{name}: expected numbers, got {type(value).__name__}") from exc
+
+
+def _curve_arrays(curves: Sequence[npt.ArrayLike]) -> list[np.ndarray]:
+    """The curves as float arrays ``(m_i, 3)``, ``m_i >= 2``."""
+    arrays = [
+        c if type(c) is np.ndarray and c.dtype == np.float64 else _float_array(c, f"curves[{i}]")
+        for i, c in enumerate(curves)
+    ]
+    for i, array in enumerate(arrays):
+        shape = array.shape
+        if len(shape) != 2 or shape[1] != 3 or shape[0] < 2:
+            raise MatchInputError(f"curves[{i}]: expected an (m, 3) array with m >= 2, got {shape}")
+    return arrays
 
 
 def check_inputs(
@@ -62,22 +75,18 @@ def check_inputs(
         raise MatchInputError(f"curves: expected a sequence, got {type(curves).__name__}") from exc
     if count == 0:
         raise MatchInputError("curves: expected at least one curve, got an empty sequence")
-    arrays: list[np.ndarray] = []
-    for i, curve in enumerate(curves):
-        array = _float_array(curve, f"curves[{i}]")
-        if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] < 2:
-            raise MatchInputError(
-                f"curves[{i}]: expected an (m, 3) array with m >= 2, got {array.shape}"
-            )
-        arrays.append(array)
+    arrays = _curve_arrays(curves)
     stacked = np.concatenate(arrays, axis=0)
+    # Coordinate rows: elementwise work on (N, 3) runs a 3-long inner loop, much slower.
+    columns = np.ascontiguousarray(stacked.T)
     sizes = np.array([a.shape[0] for a in arrays])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    if not np.all(np.isfinite(stacked)):
-        bad = next(i for i, a in enumerate(arrays) if not np.all(np.isfinite(a)))
-        raise MatchInputError(f"curves[{bad}]: contains NaN or infinite values")
-    diffs = np.diff(stacked, axis=0)
-    steps = np.sqrt(np.einsum("ij,ij->i", diffs, diffs))
+    if not np.isfinite(columns.sum()):  # finite when all are (unless it overflows)
+        bad = [i for i, a in enumerate(arrays) if not np.all(np.isfinite(a))]
+        if bad:
+            raise MatchInputError(f"curves[{bad[0]}]: contains NaN or infinite values")
+    diffs = np.diff(columns, axis=1)
+    steps = np.sqrt(diffs[0] * diffs[0] + diffs[1] * diffs[1] + diffs[2] * diffs[2])
     steps[starts[1:] - 1] = 0.0  # no step between curves
     lengths = np.add.reduceat(np.append(steps, 0.0), starts)
     if np.any(lengths <= 0.0):
@@ -123,6 +132,7 @@ def check_inputs(
         points,
         arrays,
         stacked,
+        columns,
         starts,
         flags,
         longest,
