@@ -251,8 +251,9 @@ def play_keyframes(model: mujoco.MjModel, keys: Sequence[Key], times: npt.ArrayL
     if np.any(steps <= 0):
         i = int(np.flatnonzero(steps <= 0)[0])
         raise InputError(
-            f"play_keyframes: key times must increase strictly; key {i + 1} ({keys[i + 1][0]!r}) "
-            f"at {ktimes[i + 1]!r} s follows key {i} ({keys[i][0]!r}) at {ktimes[i]!r} s"
+            "play_keyframes: key times must increase strictly; "
+            f"key {i + 1} ({keys[i + 1][0]!r}) at {float(ktimes[i + 1])!r} s "
+            f"follows key {i} ({keys[i][0]!r}) at {float(ktimes[i])!r} s"
         )
     poses = []
     for name, _, q in keys:
