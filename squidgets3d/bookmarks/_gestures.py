@@ -30,8 +30,12 @@ def segment_crossings(stroke: np.ndarray, curve: np.ndarray) -> np.ndarray:
         t = (qp[..., 0] * s[None, :, 1] - qp[..., 1] * s[None, :, 0]) / denom
         u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / denom
     scale = np.abs(r[:, None, 0] * s[None, :, 1]) + np.abs(r[:, None, 1] * s[None, :, 0])
+    # Each segment owns its far end but not its near one (an interior vertex of either
+    # polyline is crossed once, not twice); neither polyline's own end points count.
+    t_end = np.arange(r.shape[0])[:, None] < r.shape[0] - 1
+    u_end = np.arange(s.shape[0])[None, :] < s.shape[0] - 1
     hit = (np.abs(denom) > 1e-12 * np.maximum(scale, 1e-300)) & (t > 0) & (t <= 1)
-    hit &= (u >= 0) & (u <= 1)
+    hit &= (u > 0) & (u <= 1) & ((t < 1) | t_end) & ((u < 1) | u_end)
     i, _ = np.nonzero(hit)
     if i.size == 0:
         return np.zeros(0)
@@ -69,8 +73,12 @@ def closest_parameter(path: np.ndarray, point: np.ndarray) -> float:
 
 def parameter_at_crossing(stroke: np.ndarray, path: np.ndarray) -> float | None:
     """The path parameter in [0, 1] where the 2D `stroke` first crosses 2D `path`, or None."""
-    at = segment_crossings(path, stroke)  # positions along the path
+    at = segment_crossings(stroke, path)  # positions along the stroke: the first is first
     if at.size == 0:
         return None
-    total = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
-    return float(np.clip(at[0] / total, 0.0, 1.0)) if total > 0 else 0.0
+    seg = np.linalg.norm(np.diff(stroke, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    i = int(np.clip(np.searchsorted(cum, at[0], side="right") - 1, 0, seg.size - 1))
+    t = 0.0 if seg[i] == 0.0 else (at[0] - cum[i]) / seg[i]
+    # the crossing point lies on the path: its parameter is the path's nearest point's
+    return closest_parameter(path, stroke[i] + t * (stroke[i + 1] - stroke[i]))
