@@ -196,10 +196,10 @@ def decode_session(obj: Any) -> SavedSession:
             path = f"{kind}[{i}]"
             F.obj(row, path, E.ENTRY_FIELDS)
             label = row["label"]
-            if not isinstance(label, str) or (
-                label and F.text(label, F.join(path, "label")) is None
-            ):
+            if not isinstance(label, str):
                 raise F.FieldError(F.join(path, "label"), f"expected a string, got {F.show(label)}")
+            if label:
+                F.text(label, F.join(path, "label"))  # valid Unicode
             before = F.index(row["before"], F.join(path, "before"), len(states), "states")
             after = F.index(row["after"], F.join(path, "after"), len(states), "states")
             out.append(HistoryEntry(label, states[before], states[after]))

@@ -15,7 +15,7 @@ import numpy as np
 from squidgets3d.bookmarks import Board, Bookmark, Canvas, Chain
 from squidgets3d.engine._state import SessionState
 from squidgets3d.persistence import _fields as F
-from squidgets3d.persistence._keys import board_key, bookmark_key, canvas_key, chain_key, state_key
+from squidgets3d.persistence._keys import bookmark_key, canvas_key, chain_key
 from squidgets3d.persistence._saved import SavedSession
 
 FORMAT_NAME: Final = "squidgets3d-session"
@@ -124,28 +124,41 @@ def encode_session(saved: SavedSession) -> dict[str, Any]:
             )
         return i
 
+    # Boards and states are immutable and shared between history entries: each object is
+    # encoded once (by identity), and equal ones are merged by their exact contents.
+    board_ids: dict[int, int] = {}
+    state_ids: dict[int, int] = {}
+
     def board(b: Board) -> int:
-        row = {
-            "canvases": [canvases.add(canvas_key(c), lambda c=c: _canvas(c)) for c in b.canvases],
-            "bookmarks": [bookmark(m) for m in b.bookmarks],
-            "chains": [chains.add(chain_key(c), lambda c=c: _chain(c)) for c in b.chains],
-        }
-        return boards.add(board_key(b), lambda: row)
+        if id(b) not in board_ids:
+            row = {
+                "canvases": [
+                    canvases.add(canvas_key(c), lambda c=c: _canvas(c)) for c in b.canvases
+                ],
+                "bookmarks": [bookmark(m) for m in b.bookmarks],
+                "chains": [chains.add(chain_key(c), lambda c=c: _chain(c)) for c in b.chains],
+            }
+            key = (tuple(row["canvases"]), tuple(row["bookmarks"]), tuple(row["chains"]))
+            board_ids[id(b)] = boards.add(key, lambda: row)
+        return board_ids[id(b)]
 
     def state(s: SessionState, path: str) -> int:
+        if id(s) in state_ids:
+            return state_ids[id(s)]
         q = np.asarray(s.qpos, dtype=float)
         if q.shape != (nq,):
             raise F.FieldError(
                 f"{path}.qpos",
                 f"expected {nq} joint values (nq of the current state), got {q.shape}",
             )
-        qpos = _floats(q, f"{path}.qpos")
         row = {
-            "qpos": qpos,
+            "qpos": _floats(q, f"{path}.qpos"),
             "board": board(s.board),
             "disabled_constraints": sorted(s.disabled_constraints),
         }
-        return states.add(state_key(s), lambda: row)
+        key = (q.tobytes(), row["board"], tuple(row["disabled_constraints"]))
+        state_ids[id(s)] = states.add(key, lambda: row)
+        return state_ids[id(s)]
 
     def entries(kind: str) -> list[dict[str, Any]]:
         return [

@@ -35,6 +35,11 @@ def _session_bytes(saved: SavedSession, name: str) -> bytes:
         return session_text(encode_session(saved)).encode("utf-8")
     except F.FieldError as exc:
         raise SessionFileError(f"{name}: cannot save: {_where(exc)}{exc.message}") from None
+    except UnicodeEncodeError as exc:
+        raise SessionFileError(
+            f"{name}: cannot save: a string is not valid Unicode (lone surrogate): "
+            f"{exc.object[max(exc.start - 20, 0) : exc.end + 20]!r}"
+        ) from None
 
 
 def write_session_file(path: str | os.PathLike[str], saved: SavedSession) -> None:

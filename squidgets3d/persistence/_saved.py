@@ -73,6 +73,10 @@ class SavedSession:
                 _check_state(e.before, f"{kind}[{i}].before")
                 _check_state(e.after, f"{kind}[{i}].after")
             object.__setattr__(self, kind, entries)
+        if not isinstance(self.meta, Mapping):
+            raise InputError(
+                f"saved session: meta must be a mapping, got {type(self.meta).__name__}"
+            )
         try:
             meta = F.meta_value(dict(self.meta), "meta")
         except F.FieldError as exc:

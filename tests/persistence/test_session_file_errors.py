@@ -336,3 +336,16 @@ def test_saved_session_checks_its_arguments() -> None:
         SavedSession("axe_chopper", None, "one_stroke", scene.qpos)  # type: ignore[arg-type]
     with pytest.raises(InputError, match=r"meta\.x: numbers must be finite"):
         SavedSession("axe_chopper", None, "one_stroke", state, meta={"x": float("nan")})
+
+
+def test_lone_surrogates_are_refused(tmp_path: Path, good: bytes) -> None:
+    text = good.decode().replace('"label":"edit 1"', '"label":"edit \\ud800"', 1)
+    assert "field 'done[0].label': string is not valid Unicode" in _error(_write(tmp_path, text))
+    saved = axe_session(n_edits=1, n_undone=0)
+    entry = HistoryEntry("bad \ud800", saved.done[0].before, saved.done[0].after)
+    bad = SavedSession.from_scene(
+        axe_scene(), workflow="one_stroke", state=saved.state, done=(entry,)
+    )
+    with pytest.raises(SessionFileError, match="cannot save: a string is not valid Unicode"):
+        write_session_file(tmp_path / "new.json", bad)
+    assert not (tmp_path / "new.json").exists()
