@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 from scipy.ndimage import gaussian_filter1d
+from scipy.spatial.transform import Rotation, Slerp
 
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, InputEvent, Pose
 from squidgets3d.midair_strokes import MidairStroke, load_midair_strokes
@@ -404,6 +405,38 @@ class Take:
         self.wait(0.1)
         for k in range(1, self._ticks(0.15) + 1):
             s.squeeze = 1.0 - float(min_jerk(np.array(k / self._ticks(0.15))))
+            self._emit()
+
+    def grab_move(
+        self,
+        position: npt.ArrayLike,
+        rotation: npt.ArrayLike,
+        hand: str = "right",
+        *,
+        seconds: float = 1.5,
+    ) -> None:
+        """Hold squeeze and carry the hand to `position` [m] while turning it by the world
+        rotation matrix `rotation` (3, 3) (slerped, minimum jerk), then release squeeze:
+        grabbing what is selected and putting it somewhere else."""
+        s = self.hands[hand]
+        ramp = self._ticks(0.15)
+        for k in range(1, ramp + 1):
+            s.squeeze = float(min_jerk(np.array(k / ramp)))
+            self._emit()
+        begin, goal = s.pos.copy(), np.asarray(position, dtype=float)
+        turn = Rotation.from_matrix(np.asarray(rotation, dtype=float))
+        start = Rotation.from_quat(np.roll(s.quat, -1))  # (w, x, y, z) -> scipy's (x, y, z, w)
+        path = Slerp([0.0, 1.0], Rotation.concatenate([Rotation.identity(), turn]))
+        n = self._ticks(seconds)
+        for k in range(1, n + 1):
+            a = float(min_jerk(np.array(k / n)))
+            s.pos = begin + a * (goal - begin) + self._tremor()
+            s.quat = np.roll((path([a])[0] * start).as_quat(), 1)
+            self._emit()
+        s.pos = goal
+        self.wait(0.1)
+        for k in range(1, ramp + 1):
+            s.squeeze = 1.0 - float(min_jerk(np.array(k / ramp)))
             self._emit()
 
     def action(self, name: str, argument: str | None = None) -> None:

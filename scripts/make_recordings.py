@@ -299,6 +299,100 @@ def tracking_lost(ctx: Context) -> str:
     )
 
 
+# Where the person stands to bookmark: in front of the "poses" canvas, within arm's reach.
+BOOKMARK_EYE = np.array([0.40, -1.05, 1.62])
+TICK_SPOTS = (-0.15, 0.0, 0.15)  # [m] along the canvas width: stance, raise, strike
+
+
+def _at_keyframe(ctx: Context, key: str) -> mujoco.MjData:
+    data = mujoco.MjData(ctx.scene.model)
+    data.qpos[:] = ctx.scene.keyframe_qpos(key)
+    mujoco.mj_kinematics(ctx.scene.model, data)
+    return data
+
+
+def _tick(ctx: Context, u: float) -> np.ndarray:
+    """A short tick mark (8 cm, slanted) on the canvas at `u` [m] along its width."""
+    canvas = ctx.scene.definition.canvases[0]
+    from squidgets3d.bookmarks import Canvas
+
+    c = Canvas.from_spec(canvas)
+    uv = np.array([[u - 0.025, -0.035], [u, 0.0], [u + 0.035, 0.05]])
+    return c.from_plane(uv) + 0.01 * c.normal
+
+
+def _carry_axe(ctx: Context, start: str, goal: str) -> None:
+    """Select the axe handle (a stroke over it where keyframe `start` has it), grab it at its
+    upper grip and carry it, turning the hand with it, to where keyframe `goal` has it."""
+    a, b = _at_keyframe(ctx, start), _at_keyframe(ctx, goal)
+    handle = ctx.rig("axe_handle")
+    ctx.take.draw(handle.world_points(a), scale=0.6)
+    ctx.take.wait(0.3)
+    grip = int(np.flatnonzero(handle.bodies)[2])  # axe_grip_high
+    ra, rb = a.xmat[handle.bodies[grip]].reshape(3, 3), b.xmat[handle.bodies[grip]].reshape(3, 3)
+    ctx.take.reach(handle.world_points(a)[grip])
+    ctx.take.grab_move(handle.world_points(b)[grip], rb @ ra.T, seconds=1.6)
+    ctx.take.wait(0.3)
+
+
+def bookmark_chop(ctx: Context) -> str:
+    canvas = ctx.scene.definition.canvases[0]
+    centre = np.asarray(canvas.centre)
+    ctx.take.action("set_workflow", "select_drag")
+    poses = [("stance", None), ("raise", "stance"), ("strike", "raise")]
+    for (key, previous), u in zip(poses, TICK_SPOTS, strict=True):
+        if previous is not None:
+            ctx.take.walk(DRAW_EYE, LOOK_AT)
+            _carry_axe(ctx, previous, key)
+        ctx.take.walk(BOOKMARK_EYE, centre)
+        ctx.take.draw(_tick(ctx, u), scale=1.0, hooks=False)
+        ctx.take.wait(0.3)
+    from squidgets3d.bookmarks import Canvas
+
+    c = Canvas.from_spec(canvas)
+    ctx.take.draw(c.from_plane([[-0.22, 0.0], [0.22, 0.0]]) + 0.01 * c.normal, hooks=False)
+    ctx.take.wait(0.3)
+    # scrub: squeeze and move the hand along the chain from the first tick to the last
+    ctx.take.reach(c.from_plane([[TICK_SPOTS[0], 0.0]])[0])
+    ctx.take.grab_move(c.from_plane([[TICK_SPOTS[-1], 0.0]])[0], np.eye(3), seconds=2.5)
+    ctx.take.wait(0.3)
+    # a tick across the path halfway between the first two bookmarks: the pose there
+    half = 0.5 * (TICK_SPOTS[0] + TICK_SPOTS[1])
+    ctx.take.draw(c.from_plane([[half, -0.05], [half + 0.01, 0.05]]) + 0.01 * c.normal, hooks=False)
+    ctx.take.wait(0.3)
+    ctx.take.draw(_tick(ctx, TICK_SPOTS[1]), scale=1.0, hooks=False)  # retrace "raise"
+    ctx.take.wait(0.3)
+    ctx.take.press("b")  # undo the restore
+    ctx.take.wait(0.2)
+    ctx.take.action("redo")
+    ctx.take.wait(0.3)
+    steps = [  # (record kind, curve) in order
+        ("bookmark", "bookmark:bookmark_1"),
+        ("select", "rig:axe_handle"),
+        ("drag", "rig:axe_handle"),
+        ("bookmark", "bookmark:bookmark_2"),
+        ("select", "rig:axe_handle"),
+        ("drag", "rig:axe_handle"),
+        ("bookmark", "bookmark:bookmark_3"),
+        ("chain", "chain:chain_1"),
+        ("scrub", "chain:chain_1"),
+        ("scrub", "chain:chain_1"),
+        ("restore", "bookmark:bookmark_2"),
+    ]  # then an undo and a redo (which the outcome tests check on their own)
+    ctx.expect.update(
+        kinds=[k for k, _ in steps], curves=[c for _, c in steps], half_parameter=0.25
+    )
+    return (
+        "Bookmarks: from stance, a tick on the 'poses' canvas bookmarks it; the axe is "
+        "grabbed (select_drag) and carried overhead to where the raise keyframe holds it, "
+        "bookmarked; carried down onto the log as in the strike keyframe, bookmarked. A "
+        "stroke across the three ticks chains them; squeezing and moving the hand along the "
+        "chain scrubs from stance to strike; a tick across the path halfway between the "
+        "first two sets the blend there; retracing the middle tick restores the raise pose "
+        "exactly; undo and redo."
+    )
+
+
 @dataclass(frozen=True)
 class Spec:
     """One bundled recording: its file stem, seed, start keyframe and story."""
@@ -321,6 +415,7 @@ SPECS: tuple[Spec, ...] = (
     Spec("axis_lock", 1009, "stance", axis_lock),
     Spec("balance_tip", 1010, "stance", balance_tip),
     Spec("tracking_lost", 1011, "stance", tracking_lost),
+    Spec("bookmark_chop", 1012, "stance", bookmark_chop),
 )
 
 

@@ -6,6 +6,7 @@ leaves the session unchanged (edits made before are kept).
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import os
@@ -395,8 +396,8 @@ class Session:
         """The session as a `persistence.SavedSession` value."""
         from squidgets3d.persistence import SavedSession
 
-        return SavedSession(
-            scene=self.scene.name,
+        return SavedSession.from_scene(
+            self.scene,
             mjcf=None if self.scene.name in _registered() else _source(self.scene),
             workflow=self.workflow,
             state=self.state,
@@ -794,6 +795,30 @@ class Session:
         joints = tuple(j for j in a.joints if j in set(b.joints))
         base = self.qpos if base is None else base
         return blend(self.model, base, a.qpos, b.qpos, point.weight, joints)
+
+    def chain_sequence(
+        self, chain: str, *, per_segment: int = 4, duration: float = 2.0
+    ) -> list[tuple[str, np.ndarray, float]]:
+        """A chain as a timed sequence: each stretch between two of its bookmarks split into
+        `per_segment` equal steps of the parameter (so every bookmark is a sample), each
+        pose the chain's blend on the pose now, through the constraints (as a scrub would
+        set it), at time parameter x `duration` [s] (the path's length is its timing);
+        named `<chain>@<parameter>`. What `replay` exports as keyframes and tiles as the
+        chain's contact sheet."""
+        if isinstance(per_segment, bool) or not isinstance(per_segment, int) or per_segment < 1:
+            raise InputError(f"per_segment: expected an integer >= 1, got {per_segment!r}")
+        if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
+            raise InputError(f"duration: expected a number of seconds > 0, got {duration!r}")
+        marks = self.board.bookmark_parameters(chain)  # unknown chain: InputError
+        params = [float(marks[0])]
+        for a, b in itertools.pairwise(marks):
+            params += [float(a + (b - a) * k / per_segment) for k in range(1, per_segment)]
+            params.append(float(b))
+        base = self.qpos
+        return [
+            (f"{chain}@{p:.3f}", self._chain_restore(chain, p, base).qpos, p * float(duration))
+            for p in params
+        ]
 
     def _chain_restore(self, chain: str, parameter: float, base: np.ndarray) -> EditOutcome:
         curve = next(c for c in self.curves if c.name == f"chain:{chain}")

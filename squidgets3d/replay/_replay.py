@@ -27,14 +27,16 @@ from squidgets3d.curves import SquidgetCurve
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import WORKFLOWS, ControllerSample
-from squidgets3d.replay._keyframes import keyframes_xml
+from squidgets3d.replay._keyframes import keyframes_xml, write_scene_with_keyframes
 from vr.recording import Recording, read_recording
 
 log = logging.getLogger(__name__)
 
 REPORT_FORMAT = "squidgets3d-replay-report"
 REPORT_VERSION = 1
-EDIT_KINDS = ("one_stroke", "manipulate", "drag", "correction")
+EDIT_KINDS = ("one_stroke", "manipulate", "drag", "correction", "restore", "scrub")
+CHAIN_STEPS = 4  # poses per stretch between two bookmarks of a chain (sheet and keyframes)
+CHAIN_DURATION = 2.0  # [s] of a chain's timed keyframe sequence
 PROGRESS_MIN_EVENTS = 2000  # auto progress bar only for recordings at least this long
 
 
@@ -83,6 +85,13 @@ class ReplayResult:
             if pics:
                 lines.append(f"pictures: {len(pics)} PNGs in {self.out}/ (edit_*_before/after)")
             lines.append(f"final pose(s): {self.out / 'keyframes.xml'} (MJCF <keyframe>)")
+            lines.append(f"session: {self.out / 'session.json'} (squidgets3d session load)")
+            for c in self.report["chains"]:
+                sheet = f", contact sheet {self.out / c['sheet']}" if c["sheet"] else ""
+                lines.append(
+                    f"chain {c['name']} ({' -> '.join(c['bookmarks'])}): timed keyframes "
+                    f"{self.out / c['scene']}{sheet}"
+                )
         return "\n".join(lines)
 
 
@@ -117,6 +126,7 @@ def _edit_entry(index: int, record: EditRecord, curve: SquidgetCurve | None) -> 
         else {"samples": len(stroke), "click": stroke.click, "end": stroke.end},
         "curve": record.curve,
         "curve_kind": curve.kind if curve is not None else None,
+        "subject": record.subject,
         "energy": record.energy,
         "alternates": [{"curve": n, "energy": e} for n, e in record.alternates],
         "solve": None
@@ -216,7 +226,7 @@ def replay(
                     from squidgets3d.replay._pictures import edit_pictures
 
                     before, after = edit_pictures(
-                        painter, record, curve, folder, f"edit_{index:03d}"
+                        painter, record, curve, folder, f"edit_{index:03d}", board=session.board
                     )
                     entry["pictures"] = {"before": before, "after": after}
                     files += [before, after]
@@ -227,6 +237,36 @@ def replay(
         bar.close()
     final = session.qpos
     poses = [("start", start), *poses, ("final", final)]
+    chains = []
+    for chain in session.board.chains:
+        sequence = session.chain_sequence(
+            chain.name, per_segment=CHAIN_STEPS, duration=CHAIN_DURATION
+        )
+        entry = {
+            "name": chain.name,
+            "bookmarks": list(chain.bookmarks),
+            "parameter": chain.parameter,
+            "samples": [{"key": n, "time": t} for n, _, t in sequence],
+            "keyframes": f"chain_{chain.name}_keyframes.xml",
+            "scene": f"chain_{chain.name}_scene.xml",
+            "sheet": None,
+        }
+        if folder is not None:
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / entry["keyframes"]).write_text(
+                keyframes_xml(scene.model, sequence, comment=f"chain {chain.name} of {file_name}"),
+                encoding="utf-8",
+            )
+            write_scene_with_keyframes(scene, sequence, folder / entry["scene"])
+            files += [entry["keyframes"], entry["scene"]]
+            if painter is not None:
+                from squidgets3d.replay._pictures import chain_sheet
+
+                p0 = time.perf_counter()
+                entry["sheet"] = chain_sheet(painter, session.board, chain.name, sequence, folder)
+                files.append(entry["sheet"])
+                picture_s += time.perf_counter() - p0
+        chains.append(entry)
     by_kind = Counter(e["kind"] for e in edits)
     changed = [e for e in edits if e["solve"] is not None]
     report = _finite(
@@ -262,6 +302,8 @@ def replay(
                 "disabled_constraints": sorted(session.disabled_constraints),
             },
             "edits": edits,
+            "board": _board_summary(session),
+            "chains": chains,
             "input_errors": errors,
             "final": {"keyframe": "final", "file": "keyframes.xml", "qpos": final},
         }
@@ -289,7 +331,8 @@ def replay(
             ),
             encoding="utf-8",
         )
-        files = ["report.json", "timings.json", "keyframes.xml", *files]
+        session.save(folder / "session.json")
+        files = ["report.json", "timings.json", "keyframes.xml", "session.json", *files]
     return ReplayResult(
         report=report,
         timings=timings,
@@ -298,6 +341,19 @@ def replay(
         out=folder,
         files=tuple(files),
     )
+
+
+def _board_summary(session: Session) -> dict[str, Any]:
+    """The canvases, bookmarks and chains at the end of the replay."""
+    board = session.board
+    return {
+        "canvases": [{"name": c.name, "visible": c.visible} for c in board.canvases],
+        "bookmarks": [{"name": b.name, "canvas": b.canvas} for b in board.bookmarks],
+        "chains": [
+            {"name": c.name, "bookmarks": list(c.bookmarks), "parameter": c.parameter}
+            for c in board.chains
+        ],
+    }
 
 
 def _percentiles(values: list[float]) -> dict[str, float | int]:

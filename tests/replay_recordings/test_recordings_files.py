@@ -21,8 +21,9 @@ FILES = sorted(RECORDINGS.glob("*.jsonl"))
 def test_at_least_ten_recordings_each_small() -> None:
     assert len(FILES) >= 10
     assert (RECORDINGS / "demo_chop.jsonl") in FILES
+    long_takes = {"bookmark_chop.jsonl": 1_600_000}  # a 26 s story: pose, bookmark x3, chain
     for path in FILES:
-        assert path.stat().st_size < 700_000, path.name
+        assert path.stat().st_size < long_takes.get(path.name, 700_000), path.name
 
 
 def test_regenerating_reproduces_every_file_byte_for_byte(tmp_path: Path) -> None:
