@@ -87,4 +87,6 @@ def blend(
     mujoco.mj_differentiatePos(model, velocity, 1.0, a, b)
     out = a.copy()
     mujoco.mj_integratePos(model, out, velocity * w, 1.0)
-    return out
+    # mj_integratePos renormalises every quaternion it passes, named or not: take only the
+    # named joints from it, so the others keep `base` bit for bit.
+    return with_values(model, a, out, joints)
