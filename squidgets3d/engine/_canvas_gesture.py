@@ -15,6 +15,7 @@ In this order, on the canvas's own bookmarks and chains (everything in its plane
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import pairwise
 from typing import Literal
 
 import mujoco
@@ -29,12 +30,17 @@ from squidgets3d.bookmarks import (
     closest_parameter,
     crossing_order,
     parameter_at_crossing,
+    segment_crossings,
 )
 from squidgets3d.matching import MatchWeights, match_curves
 
 # [m] mean in-plane distance of a stroke's points from a bookmark (or chain path) for the
 # stroke to be drawn over it: bookmarks a hand-width apart never compete.
 ON_CURVE = 0.03
+# [m] a crossing counts towards a scratch-out only when the stroke went at least this far
+# from the curve (in the plane) since the previous one: retracing a curve, hand tremor
+# (~1 mm) wiggles across it again and again, which is no scratch-out.
+SCRATCH_REACH = 0.005
 
 GestureKind = Literal["delete_bookmark", "delete_chain", "chain", "restore", "scrub", "bookmark"]
 
@@ -72,7 +78,11 @@ def canvas_gesture(
     shapes = [canvas.plane_coords(b.points)[0] for b in marks]
     shapes += [canvas.plane_coords(board.path(c))[0] for c in chains]
     order = crossing_order(uv, shapes) if not click else []
-    scratched = [(n, items[i][0] == "bookmark", i) for i, n in order if n >= SCRATCH_CROSSINGS]
+    scratched = [
+        (m, items[i][0] == "bookmark", i)
+        for i, n in order
+        if n >= SCRATCH_CROSSINGS and (m := _scratch_crossings(uv, shapes[i])) >= SCRATCH_CROSSINGS
+    ]
     if scratched:
         _, _, i = max(scratched)  # most crossings; a bookmark before the path through it
         kind, name = items[i]
@@ -117,17 +127,33 @@ def canvas_gesture(
     return CanvasGesture("bookmark", points=canvas.project(points))
 
 
+def _scratch_crossings(uv: np.ndarray, curve: np.ndarray) -> int:
+    """How often 2D stroke `uv` crosses 2D `curve`, counting crossings with no excursion of
+    at least SCRATCH_REACH from the curve between them as one."""
+    at = segment_crossings(uv, curve)
+    if at.size < 2:
+        return int(at.size)
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(uv, axis=0), axis=1))])
+    far = _distances(uv, curve) >= SCRATCH_REACH
+    return 1 + sum(bool(np.any(far[(cum > a) & (cum < b)])) for a, b in pairwise(at))
+
+
 def _mean_distance(points: np.ndarray, polyline: np.ndarray) -> float:
     """Mean distance [m] of 2D `points` (n, 2) from 2D `polyline` (m, 2)."""
+    return float(np.mean(_distances(points, polyline)))
+
+
+def _distances(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """(n,) distances [m] of 2D `points` (n, 2) from 2D `polyline` (m, 2)."""
     if polyline.shape[0] == 1:
-        return float(np.mean(np.linalg.norm(points - polyline[0], axis=1)))
+        return np.linalg.norm(points - polyline[0], axis=1)
     a, b = polyline[:-1], polyline[1:]
     ab = b - a
     t = np.einsum("pij,ij->pi", points[:, None, :] - a[None], ab) / np.maximum(
         np.einsum("ij,ij->i", ab, ab), 1e-300
     )
     near = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
-    return float(np.mean(np.min(np.linalg.norm(points[:, None, :] - near, axis=2), axis=1)))
+    return np.min(np.linalg.norm(points[:, None, :] - near, axis=2), axis=1)
 
 
 def _on(item: tuple[str, str] | None, items: list[tuple[str, str]]) -> bool:
