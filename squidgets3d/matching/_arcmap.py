@@ -12,6 +12,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from squidgets3d.matching._fast import median_rows
+
 # Bounds of the arc-length ratio between matched curve and stroke.
 SLOPE_RANGE = (0.6, 1.67)
 _SLOPES = np.array([0.65, 0.8, 1.0, 1.25, 1.55])
@@ -44,8 +46,8 @@ def fit_arc_map(
     sv, uv = s[valid], u[valid]
     signed = np.concatenate([_SLOPES, -_SLOPES])
     residual = uv[None, :] - signed[:, None] * sv[None, :]
-    offsets = np.median(residual, axis=1)
-    spread = np.median(np.abs(residual - offsets[:, None]), axis=1)
+    offsets = median_rows(residual)
+    spread = median_rows(np.abs(residual - offsets[:, None]))
     cost = (spread + 0.05 * spacing) * (1.0 + 0.25 * np.abs(np.log(np.abs(signed))))
     pick = int(np.argmin(cost))
     direction = 1.0 if signed[pick] > 0 else -1.0

@@ -16,8 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from squidgets3d.matching._fast import at_arc_length
 from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
-from squidgets3d.polyline import points_at_arc_length
 
 
 class CornerMatch(NamedTuple):
@@ -52,16 +52,14 @@ def corner_costs(
     ends = np.concatenate([[0.0], a, [length_p]])
     back = a - ends[:-2]
     ahead = ends[2:] - a
-    p_at = points_at_arc_length(
-        stroke_points, np.concatenate([a, a - back, a + ahead]), params=stroke_params
-    )
+    p_at = at_arc_length(stroke_points, stroke_params, np.concatenate([a, a - back, a + ahead]))
     m, k = a.shape[0], b.shape[0]
     po, pb, pf = p_at[:m], p_at[m : 2 * m], p_at[2 * m :]
     # Curve frame points at the same arc-length offsets from each curve corner.
     qb_at = b[None, :] - back[:, None]
     qf_at = b[None, :] + ahead[:, None]
-    q_at = points_at_arc_length(
-        view_points, np.concatenate([b, qb_at.ravel(), qf_at.ravel()]), params=view_params
+    q_at = at_arc_length(
+        view_points, view_params, np.concatenate([b, qb_at.ravel(), qf_at.ravel()])
     )
     qo = q_at[:k]
     qb = q_at[k : k + m * k].reshape(m, k, 3)

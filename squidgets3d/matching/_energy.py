@@ -16,9 +16,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from squidgets3d.matching._fast import at_arc_length
 from squidgets3d.matching._prepare import CurveView, PreparedStroke
 from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
-from squidgets3d.polyline import closest_points_on_polyline, points_at_arc_length
+from squidgets3d.polyline import closest_points_on_polyline
 
 # Pull of the segments' rigid fits towards no rotation (share of the covariance): rotation the
 # segment's shape does not determine (a straight segment spinning about itself) costs nothing.
@@ -94,8 +95,8 @@ def score_correspondence(
 ) -> Scored:
     """The total energy of a correspondence given by ``anchors`` on ``view``."""
     samples = sample_segments(anchors, stroke.spacing)
-    p = points_at_arc_length(stroke.points, samples.s, params=stroke.params)
-    q = points_at_arc_length(view.points, samples.u, params=view.params)
+    p = at_arc_length(stroke.points, stroke.params, samples.s)
+    q = at_arc_length(view.points, view.params, samples.u)
     counts = np.diff(np.append(samples.starts, samples.s.shape[0]))
     p_mean = np.add.reduceat(p, samples.starts, axis=0) / counts[:, None]
     q_mean = np.add.reduceat(q, samples.starts, axis=0) / counts[:, None]

@@ -14,6 +14,7 @@ from squidgets3d.matching._candidate import icp_samples, match_curve, setup_curv
 from squidgets3d.matching._click import match_click
 from squidgets3d.matching._corners import detect_corners
 from squidgets3d.matching._energy import CurveGeometry, Scored, sample_segments
+from squidgets3d.matching._fast import arc_params, at_arc_length
 from squidgets3d.matching._icp import icp_many
 from squidgets3d.matching._prepare import (
     MAX_CURVE_SAMPLES,
@@ -32,7 +33,6 @@ from squidgets3d.polyline import (
     arc_length_params,
     close_polyline,
     drop_duplicate_points,
-    points_at_arc_length,
 )
 
 _log = logging.getLogger(__name__)
@@ -41,6 +41,8 @@ _DEFAULT_WEIGHTS = MatchWeights.preset("one_stroke")
 # Curves given the exact bound at a time, and aligned by one batched ICP at most.
 _CHUNK = 8
 _BATCH = 4
+# Curves whose bound is at most this many times the best bound join its (first) batch.
+_REACH = 1.5
 
 
 def match_curves(
@@ -225,15 +227,20 @@ def _match_centred(
     examined = 0
     samples, _ = icp_samples(prepared)
     mapped_samples = prepared.spatial @ metric.T
-    mapped_corners = (
-        points_at_arc_length(prepared.points, corners.params, params=prepared.params) @ metric.T
-    )
+    mapped_corners = at_arc_length(prepared.points, prepared.params, corners.params) @ metric.T
     position = 0
+    first = True
     while position < count and bounds[order[position]] <= limit:
-        # The best curve by the coarse bound first, alone (it is usually the match, and then
-        # prunes the rest); then the next few get the exact, tighter bound and are aligned in
-        # batches (numpy's overhead paid once a batch) in the order of that bound.
-        size = 1 if position == 0 else _CHUNK
+        # Curves in the order of the coarse bound, a chunk at a time: the chunk gets the exact,
+        # tighter bound and is aligned in batches (numpy's overhead paid once a batch) in the
+        # order of that bound. The first chunk is the best curve and those near it: usually
+        # the match is among them, and then prunes the rest.
+        size = _CHUNK
+        if first:
+            reach = min(limit, _REACH * max(float(bounds[order[0]]), 0.0))
+            size = 1
+            while size < min(_BATCH, count) and bounds[order[size]] <= reach:
+                size += 1
         chunk = [int(i) for i in order[position : position + size] if bounds[i] <= limit]
         position += len(chunk)
         geometries = {
@@ -242,7 +249,9 @@ def _match_centred(
         spacings = {
             i: curve_spacing(float(geometries[i].params[-1]), prepared.spacing) for i in chunk
         }
-        if prune and position > 1:
+        fine = {i: float(bounds[i]) for i in chunk}
+        queue = chunk
+        if prune and (len(chunk) > 1 or not first):
             refined = refined_lower_bounds(
                 mapped_samples,
                 mapped_corners,
@@ -251,14 +260,20 @@ def _match_centred(
                 weights.translation,
                 weights.corner,
             )
-            fine = dict(zip(chunk, refined.tolist(), strict=True))
+            fine = {i: max(fine[i], r) for i, r in zip(chunk, refined.tolist(), strict=True)}
             queue = sorted(chunk, key=lambda i: fine[i])
-        else:
-            fine = {i: float(bounds[i]) for i in chunk}
-            queue = chunk
+        batch_size = _BATCH
+        if first:
+            # The first batch: the best by the exact bound and those within reach of it.
+            reach = _REACH * max(fine[queue[0]], 0.0)
+            batch_size = 1
+            while batch_size < len(queue) and fine[queue[batch_size]] <= reach:
+                batch_size += 1
+            first = False
         while queue and fine[queue[0]] <= limit:
-            batch = [i for i in queue[:_BATCH] if fine[i] <= limit]
-            queue = queue[_BATCH:]
+            batch = [i for i in queue[:batch_size] if fine[i] <= limit]
+            queue = queue[batch_size:]
+            batch_size = _BATCH
             setups = [setup_curve(prepared, geometries[i], spacings[i]) for i in batch]
             fits = icp_many(
                 samples,
@@ -295,7 +310,7 @@ def _metric_or_none(metric: np.ndarray) -> np.ndarray | None:
 
 def _geometry(curve: np.ndarray, closed: bool, metric: np.ndarray) -> CurveGeometry:
     polyline = close_polyline(curve) if closed else curve
-    return CurveGeometry(polyline, arc_length_params(polyline), polyline @ metric.T, closed)
+    return CurveGeometry(polyline, arc_params(polyline), polyline @ metric.T, closed)
 
 
 def _finish(matches: list[CurveMatch], top_k: int | None) -> list[CurveMatch]:
@@ -316,11 +331,11 @@ def _to_match(
     keep[1:] = (np.diff(samples.s) != 0.0) | (np.diff(samples.u) != 0.0)
     s, u = samples.s[keep], samples.u[keep]
     stroke_params = np.interp(s, stroke.params, stroke.input_params)
-    stroke_points = points_at_arc_length(points, stroke_params, params=input_params)
+    stroke_points = at_arc_length(points, input_params, stroke_params)
     curve_params = result.view.to_input(u)
     if geometry.closed:
         curve_params = np.where(curve_params >= geometry.params[-1], 0.0, curve_params)
-    curve_points = points_at_arc_length(geometry.polyline, curve_params, params=geometry.params)
+    curve_points = at_arc_length(geometry.polyline, geometry.params, curve_params)
     rotation, translation = kabsch(curve_points, stroke_points)
     return CurveMatch(
         index=index,

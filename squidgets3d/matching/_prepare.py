@@ -7,7 +7,8 @@ from typing import NamedTuple
 import numpy as np
 
 from squidgets3d.matching._corners import find_hooks
-from squidgets3d.polyline import arc_length_params, points_at_arc_length
+from squidgets3d.matching._fast import at_arc_length
+from squidgets3d.polyline import arc_length_params
 
 # Samples of the prepared stroke, and the most samples of a prepared curve.
 STROKE_SAMPLES = 96
@@ -81,7 +82,7 @@ def _even_smooth(
     points: np.ndarray, input_params: np.ndarray, start: float, end: float, smoothing: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     grid = np.linspace(start, end, STROKE_SAMPLES)
-    even = points_at_arc_length(points, grid, params=input_params)
+    even = at_arc_length(points, input_params, grid)
     spacing = (end - start) / (STROKE_SAMPLES - 1)
     smooth = smooth_polyline(even, smoothing / spacing) if spacing > 0 else even
     # Arc length is measured on the input (tremor adds under 1 % on the real strokes, while
@@ -125,7 +126,7 @@ def open_view(points: np.ndarray, params: np.ndarray, spacing: float) -> CurveVi
     count = max(int(np.ceil(length / spacing - 1e-9)) + 1, 2)
     grid = np.linspace(0.0, length, count)
     return CurveView(
-        points=points_at_arc_length(points, grid, params=params),
+        points=at_arc_length(points, params, grid),
         params=grid,
         length=length,
         offset=0.0,
@@ -159,7 +160,7 @@ def closed_view(
     grid = np.linspace(0.0, period, count)
     s = np.mod(cut + sign * grid, period)
     return CurveView(
-        points=points_at_arc_length(closed_points, s, params=closed_params),
+        points=at_arc_length(closed_points, closed_params, s),
         params=grid,
         length=period,
         offset=cut,
