@@ -195,3 +195,19 @@ def test_gestures_only_see_their_own_canvas() -> None:
         weights=MatchWeights.preset("select"),
     )
     assert g is not None and g.kind == "bookmark"
+
+
+@pytest.mark.parametrize("seed", [None, *SEEDS])
+@pytest.mark.parametrize("name", ["a", "b", "c"])
+def test_zigzag_over_a_chained_tick_deletes_the_tick_not_the_chain(name: str, seed) -> None:
+    g = gesture(zigzag([TICK_U[name], 0.0], 0, 0.02, 0.05), chained=True, seed=seed)
+    assert g is not None and (g.kind, g.names) == ("delete_bookmark", (name,))
+
+
+@pytest.mark.parametrize("seed", [None, *SEEDS])
+@pytest.mark.parametrize(("u", "parameter"), [(-0.05, 0.25), (0.045, 0.725)])
+def test_click_on_a_chain_path_between_ticks_scrubs_there(u, parameter, seed) -> None:
+    g = gesture(np.array([[u, 0.002]] * 3), chained=True, click=True, seed=seed)
+    assert g is not None and (g.kind, g.names) == ("scrub", ("ch",))
+    tolerance = 1e-9 if seed is None else 0.02
+    assert g.parameter == pytest.approx(parameter, abs=tolerance)
