@@ -35,6 +35,7 @@ Action = Literal[
     "toggle_canvas",  # argument: canvas name (show or hide it)
     "delete_bookmark",  # argument: bookmark name
     "delete_chain",  # argument: chain name
+    "set_keyframe",  # argument: a keyframe of the scene (the pose becomes it; undoable)
 ]
 ACTIONS: tuple[str, ...] = get_args(Action)
 # Actions whose argument is a required non-empty string; every other action takes none.
@@ -44,6 +45,7 @@ ACTIONS_WITH_ARGUMENT: tuple[str, ...] = (
     "toggle_canvas",
     "delete_bookmark",
     "delete_chain",
+    "set_keyframe",
 )
 
 Workflow = Literal["one_stroke", "select_manipulate", "select_drag"]

@@ -2,11 +2,15 @@
 
 In this order, on the canvas's own bookmarks and chains (everything in its plane):
 1. scratch-out: going back and forth across one bookmark or chain path at least
-   `SCRATCH_CROSSINGS` times deletes it (a bookmark before the chain path through it);
-2. crossing two or more bookmarks chains them, in crossing order;
+   `SCRATCH_CROSSINGS` times deletes it (a bookmark before the chain path through it,
+   then the one crossed most);
+2. crossing two or more bookmarks chains them, in crossing order, unless they are a run
+   of consecutive bookmarks of an existing chain (either way round): that is a stroke
+   along the chain, which sets its parameter where the stroke ends;
 3. a stroke or click over a bookmark or along a chain path (its points within
    `ON_CURVE` of it, on average, in the plane) that also matches it selects it: a bookmark
-   restores its pose; along a chain, the pose at the stroke's end;
+   restores its pose; along a chain, the pose at the stroke's end. Bookmarks come first:
+   a chain is considered only when the stroke is over no bookmark;
 4. crossing a chain path sets its parameter where the stroke crosses it;
 5. any other stroke (not a click) becomes a new bookmark: the stroke projected onto the
    canvas. A click on empty canvas does nothing.
@@ -84,18 +88,23 @@ def canvas_gesture(
         if n >= SCRATCH_CROSSINGS and (m := _scratch_crossings(uv, shapes[i])) >= SCRATCH_CROSSINGS
     ]
     if scratched:
-        _, _, i = max(scratched)  # most crossings; a bookmark before the path through it
+        _, _, i = max((b, m, i) for m, b, i in scratched)  # bookmarks first, then most crossings
         kind, name = items[i]
         return CanvasGesture("delete_bookmark" if kind == "bookmark" else "delete_chain", (name,))
-    crossed = [items[i][1] for i, _ in order if items[i][0] == "bookmark"]
+    crossed = tuple(dict.fromkeys(items[i][1] for i, _ in order if items[i][0] == "bookmark"))
+    along = next((c for c in chains if _runs_along(crossed, c.bookmarks)), None)
     if len(crossed) >= 2:
-        return CanvasGesture("chain", tuple(dict.fromkeys(crossed)))
-    curves = [
+        if along is None:
+            return CanvasGesture("chain", crossed)
+        path = canvas.plane_coords(board.path(along))[0]
+        return CanvasGesture("scrub", (along.name,), parameter=closest_parameter(path, uv[-1]))
+    near = [
         c
         for c in board_curves(board, model)
         if _on(board_item(c.name), items)
         and _mean_distance(uv, canvas.plane_coords(c.local_points)[0]) <= ON_CURVE
     ]
+    curves = [c for c in near if c.name.startswith("bookmark:")] or near
     if curves:
         found = match_curves(
             points,
@@ -125,6 +134,13 @@ def canvas_gesture(
     if click:
         return None
     return CanvasGesture("bookmark", points=canvas.project(points))
+
+
+def _runs_along(crossed: tuple[str, ...], chain: tuple[str, ...]) -> bool:
+    """Whether `crossed` (>= 2 names) is a run of consecutive names of `chain`, either way."""
+    n = len(crossed)
+    runs = {chain[i : i + n] for i in range(len(chain) - n + 1)}
+    return n >= 2 and (crossed in runs or crossed[::-1] in runs)
 
 
 def _scratch_crossings(uv: np.ndarray, curve: np.ndarray) -> int:

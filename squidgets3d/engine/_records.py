@@ -25,6 +25,7 @@ EditKind = (
     "delete",
     "canvas",
     "constraint",
+    "keyframe",
 )
 
 
@@ -57,7 +58,8 @@ class EditRecord:
     (next candidate re-applied a one-stroke edit), "nothing_selected", "undo", "redo", or a
     bookmark step (docs/bookmarks.md): "bookmark" (drawn), "restore" (a bookmark's pose set),
     "chain" (bookmarks chained), "scrub" (a chain's parameter set), "delete" (a bookmark or
-    chain), "canvas" (made, shown or hidden), "constraint" (toggled). `subject` names what a
+    chain), "canvas" (made, shown or hidden), "constraint" (toggled), "keyframe" (the pose
+    set to a scene keyframe). `subject` names what a
     bookmark, canvas or constraint step is about ("bookmark_1", "chain_1", "poses", "grips").
     `curve` is the
     selected curve's name (None when nothing was selected), `energy` its match energy,

@@ -1072,6 +1072,15 @@ class Session:
             self._set_board(self.board.with_canvas(canvas.with_visible(not canvas.visible)))
             self._commit(f"canvas:{canvas.name}", before)
             out.append(self._record(time, "canvas", None, None, q, q, None, subject=canvas.name))
+        elif action == "set_keyframe":
+            target = self.scene.keyframe_qpos(str(argument))  # unknown: SceneError listing them
+            state = self.state
+            self._selection = None
+            self._set_pose(target)
+            self._commit(f"keyframe:{argument}", state)
+            out.append(
+                self._record(time, "keyframe", None, None, q, self.qpos, None, subject=argument)
+            )
         elif action == "new_canvas":
             out.append(self._new_canvas(time))
         elif action in ("delete_bookmark", "delete_chain"):
