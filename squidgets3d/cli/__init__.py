@@ -22,6 +22,7 @@ _SUBCOMMANDS: tuple[str, ...] = (
     "match_cmd",
     "vr_cmd",
     "replay_cmd",
+    "session_cmd",
 )
 
 

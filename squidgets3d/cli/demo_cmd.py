@@ -1,10 +1,12 @@
-"""`squidgets3d demo`: the main job. Replays the bundled axe-chopping recording.
+"""`squidgets3d demo`: the main job. Replays the bundled axe-chopping recordings.
 
 Feeds `scenes/axe_chopper/recordings/demo_chop.jsonl` through the interaction engine (the
 same path live input takes), writes the replay's report, before/after pictures of each edit,
-a contact sheet of them and the poses as MJCF keyframes into `out/demo/`, and says where they
-are. If the bundled recording is missing (a partial checkout), it falls back to rendering
-every keyframe of the scene, as the demo did before the engine existed, and says so.
+a contact sheet of them and the poses as MJCF keyframes into `out/demo/`; then the bookmark
+take `bookmark_chop.jsonl` (stance, raise and strike bookmarked, chained and scrubbed) into
+`out/demo/bookmarks/`, with the chain's contact sheet, its timed keyframes and the saved
+session; and says where they are. If the bundled recording is missing (a partial
+checkout), it falls back to rendering every keyframe of the scene, and says so.
 """
 
 from __future__ import annotations
@@ -20,13 +22,14 @@ from squidgets3d.rendering import contact_sheet, render_image, save_png
 
 DEMO_SCENE = "axe_chopper"
 DEMO_RECORDING = "demo_chop.jsonl"
+BOOKMARK_RECORDING = "bookmark_chop.jsonl"
 
 
-def bundled_recording(scene_name: str = DEMO_SCENE) -> Path:
-    """Path of the bundled demo recording of a scene (it may not exist)."""
+def bundled_recording(scene_name: str = DEMO_SCENE, name: str = DEMO_RECORDING) -> Path:
+    """Path of a bundled recording of a scene (it may not exist)."""
     source = scenes.load(scene_name).source
     folder = source.parent if source is not None else Path(scenes.__file__).parent / scene_name
-    return folder / "recordings" / DEMO_RECORDING
+    return folder / "recordings" / name
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -36,7 +39,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description=(
             "Replay the bundled axe-chopping recording through the interaction engine and "
             "write report.json, before/after pictures of each edit (edits.png: all of them), "
-            "timings.json and keyframes.xml into --out."
+            "timings.json and keyframes.xml into --out; then the bundled bookmark take "
+            f"({BOOKMARK_RECORDING}) into --out/bookmarks, with its chain's contact sheet "
+            "(chain_chain_1.png), timed keyframes and session.json."
         ),
     )
     p.add_argument("--out", type=Path, default=Path("out/demo"), help="folder for the results")
@@ -44,7 +49,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--recording",
         type=Path,
         default=None,
-        help=f"replay this recording instead of the bundled {DEMO_RECORDING}",
+        help=f"replay only this recording instead of the bundled {DEMO_RECORDING} and "
+        f"{BOOKMARK_RECORDING}",
     )
     p.add_argument("--no-pictures", action="store_true", help="skip the PNGs (faster)")
     p.set_defaults(func=run)
@@ -55,18 +61,26 @@ def run(args: argparse.Namespace) -> int:
     if args.recording is None and not recording.is_file():
         print(f"note: the bundled recording {recording} is missing; rendering the keyframes")
         return _keyframes(args.out)
+    _replay(recording, args.out, pictures=not args.no_pictures)
+    bookmarks = bundled_recording(name=BOOKMARK_RECORDING)
+    if args.recording is None and bookmarks.is_file():
+        print()
+        _replay(bookmarks, args.out / "bookmarks", pictures=not args.no_pictures)
+    print("report.json schema: docs/replay.md; bookmarks: docs/bookmarks.md")
+    return 0
+
+
+def _replay(recording: Path, out: Path, *, pictures: bool) -> None:
     from squidgets3d.replay import replay
 
-    result = replay(recording, out=args.out, pictures=not args.no_pictures, name=recording.name)
+    result = replay(recording, out=out, pictures=pictures, name=recording.name)
     print(result.summary())
-    pictures = [f for f in result.files if f.endswith(".png")]  # edit order, before | after
-    if pictures:
-        images = [np.asarray(Image.open(args.out / f).convert("RGB")) for f in pictures]
-        labels = [f.removesuffix(".png").replace("_", " ") for f in pictures]
-        sheet = save_png(contact_sheet(images, labels, columns=2), args.out / "edits.png")
-        print(f"pictures: {sheet} (every edit, before | after) and edit_*.png in {args.out}/")
-    print("report.json schema: docs/replay.md")
-    return 0
+    shots = [f for f in result.files if f.startswith("edit_") and f.endswith(".png")]
+    if shots:  # edit order, before | after
+        images = [np.asarray(Image.open(out / f).convert("RGB")) for f in shots]
+        labels = [f.removesuffix(".png").replace("_", " ") for f in shots]
+        sheet = save_png(contact_sheet(images, labels, columns=2), out / "edits.png")
+        print(f"pictures: {sheet} (every edit, before | after) and edit_*.png in {out}/")
 
 
 def _keyframes(out: Path) -> int:

@@ -68,7 +68,9 @@ class ReplayResult:
             + (f"; {len(r['input_errors'])} bad events skipped" if r["input_errors"] else ""),
         ]
         for e in r["edits"]:
-            if e["kind"] in EDIT_KINDS or e["kind"] in ("select", "nothing_selected"):
+            if e["kind"] not in EDIT_KINDS and e["kind"] not in ("select", "nothing_selected"):
+                lines.append(f"  t={e['time']:.2f}s {e['kind']:<16} {e['subject'] or '-'}")
+            else:
                 fit = (
                     f" fit {e['solve']['fit_max'] * 1e3:.2f} mm"
                     f"{'' if e['solve']['converged'] else ' (not converged)'}"
@@ -85,7 +87,9 @@ class ReplayResult:
             if pics:
                 lines.append(f"pictures: {len(pics)} PNGs in {self.out}/ (edit_*_before/after)")
             lines.append(f"final pose(s): {self.out / 'keyframes.xml'} (MJCF <keyframe>)")
-            lines.append(f"session: {self.out / 'session.json'} (squidgets3d session load)")
+            lines.append(
+                f"session: {self.out / 'session.json'} (squidgets3d session info|export|render)"
+            )
             for c in self.report["chains"]:
                 sheet = f", contact sheet {self.out / c['sheet']}" if c["sheet"] else ""
                 lines.append(

@@ -1,0 +1,136 @@
+"""`squidgets3d session info|export|render FILE`: look into a saved session, export its poses.
+
+A session file (docs/session-format.md) is what `Session.save`, `--autosave` and `replay`
+(`session.json`) write. `info` prints its scene, pose, canvases, bookmarks, chains and
+history; `export` writes the current pose and every bookmark as MJCF keyframes and every
+chain as a timed sequence (a keyframe file, and a standalone scene MuJoCo's viewer opens:
+`python -m mujoco.viewer --mjcf FILE`); `render` draws the current pose with the board.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from squidgets3d.cli._args import image_size
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "session",
+        help="inspect a saved session, export its poses and chains as MJCF keyframes",
+        description=(
+            "Work with a saved session file (docs/session-format.md): `info` summarises it, "
+            "`export` writes keyframes (current pose, every bookmark, every chain as a timed "
+            "sequence through the constraints), `render` draws the current pose."
+        ),
+    )
+    verbs = p.add_subparsers(dest="verb", metavar="VERB", required=True)
+    info = verbs.add_parser("info", help="scene, pose, canvases, bookmarks, chains, history")
+    info.add_argument("file", type=Path, help="the session file")
+    info.set_defaults(func=run_info)
+    export = verbs.add_parser("export", help="poses and chains as MJCF keyframes")
+    export.add_argument("file", type=Path, help="the session file")
+    export.add_argument("--out", type=Path, default=Path("out/session"), help="output folder")
+    export.add_argument(
+        "--steps",
+        type=int,
+        default=4,
+        help="poses per stretch between two bookmarks of a chain (default 4)",
+    )
+    export.add_argument(
+        "--duration",
+        type=float,
+        default=2.0,
+        metavar="SECONDS",
+        help="length of each chain's timed sequence (default 2.0 s)",
+    )
+    export.set_defaults(func=run_export)
+    render = verbs.add_parser("render", help="a picture of the current pose with the board")
+    render.add_argument("file", type=Path, help="the session file")
+    render.add_argument("--out", type=Path, default=Path("session.png"), help="PNG to write")
+    render.add_argument("--size", type=image_size, default=(1280, 960), help="WxH pixels")
+    render.set_defaults(func=run_render)
+
+
+def _open(path: Path):  # type: ignore[no-untyped-def]
+    """The saved session's scene and a Session holding it (read and checked first)."""
+    import scenes
+    from squidgets3d.engine import Session
+    from squidgets3d.persistence import read_session_file
+
+    saved = read_session_file(path)
+    scene = scenes.load_mjcf(saved.mjcf, saved.scene) if saved.mjcf else scenes.load(saved.scene)
+    session = Session(scene, abstraction=False)
+    session.load(path)
+    return saved, session
+
+
+def run_info(args: argparse.Namespace) -> int:
+    saved, session = _open(args.file)
+    board = session.board
+    print(f"{args.file}: scene {saved.scene}, workflow {saved.workflow}, nq {saved.nq}")
+    print(
+        f"  history: {len(saved.done)} edits to undo, {len(saved.undone)} to redo"
+        + (f"; last: {saved.done[-1].label}" if saved.done else "")
+    )
+    off = sorted(session.disabled_constraints)
+    print(f"  constraints off: {', '.join(off) if off else 'none'}")
+    for c in board.canvases:
+        marks, chains = board.on_canvas(c.name)
+        print(
+            f"  canvas {c.name} ({'shown' if c.visible else 'hidden'}): "
+            f"{len(marks)} bookmarks, {len(chains)} chains; attributes {', '.join(c.attributes)}"
+        )
+    for b in board.bookmarks:
+        print(
+            f"    bookmark {b.name} on {b.canvas}: {len(b.joints)} joints, {len(b.points)} points"
+        )
+    for ch in board.chains:
+        print(
+            f"    chain {ch.name} on {ch.canvas}: {' -> '.join(ch.bookmarks)}, "
+            f"parameter {ch.parameter:.3f}"
+        )
+    return 0
+
+
+def run_export(args: argparse.Namespace) -> int:
+    from squidgets3d.replay._keyframes import keyframes_xml, write_scene_with_keyframes
+
+    _, session = _open(args.file)
+    scene, board = session.scene, session.board
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    poses = [("current", session.qpos), *((b.name, b.qpos) for b in board.bookmarks)]
+    (out / "poses.xml").write_text(
+        keyframes_xml(scene.model, poses, comment=f"poses of {args.file.name}"), encoding="utf-8"
+    )
+    write_scene_with_keyframes(scene, poses, out / "poses_scene.xml")
+    print(f"poses: {out / 'poses.xml'} ({len(poses)} keys; standalone: {out / 'poses_scene.xml'})")
+    for chain in board.chains:
+        sequence = session.chain_sequence(
+            chain.name, per_segment=args.steps, duration=args.duration
+        )
+        keys = out / f"chain_{chain.name}_keyframes.xml"
+        keys.write_text(
+            keyframes_xml(scene.model, sequence, comment=f"chain {chain.name} of {args.file.name}"),
+            encoding="utf-8",
+        )
+        standalone = write_scene_with_keyframes(
+            scene, sequence, out / f"chain_{chain.name}_scene.xml"
+        )
+        print(
+            f"chain {chain.name}: {len(sequence)} timed keys over {args.duration:g} s: {keys} "
+            f"(standalone: {standalone}; python -m mujoco.viewer --mjcf {standalone})"
+        )
+    return 0
+
+
+def run_render(args: argparse.Namespace) -> int:
+    from squidgets3d.bookmarks import board_overlays
+    from squidgets3d.rendering import render_image, save_png
+
+    _, session = _open(args.file)
+    image = render_image(session.scene, size=args.size, overlays=board_overlays(session.board))
+    print(f"picture: {save_png(image, args.out)}")
+    return 0
