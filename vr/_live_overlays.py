@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from squidgets3d.bookmarks import board_overlays
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.engine import Session, StrokeBuilder
 from squidgets3d.events import ControllerSample
@@ -91,7 +92,11 @@ def snapshot(
     by_name: Mapping[str, SquidgetCurve] = {c.name: c for c in session.curves}
     overlays: list[Overlay] = []
     if show_curves:
+        # canvases, bookmarks and chain paths (with the ring where the chain stands)
+        overlays.extend(board_overlays(session.board))
         for curve in session.curves:
+            if curve.kind == "bookmark":  # drawn with the board above
+                continue
             colour = COLOURS.get(curve.kind, COLOURS["abstraction"])
             overlays.append(
                 Overlay(

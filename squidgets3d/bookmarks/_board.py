@@ -61,7 +61,11 @@ class Bookmark:
         object.__setattr__(self, "points", _frozen(self.points, (3,), f"{where}: points"))
         q = _frozen(np.asarray(self.qpos, dtype=float).reshape(-1), (), f"{where}: qpos")
         object.__setattr__(self, "qpos", q)
-        if not self.joints or not all(isinstance(j, str) and j for j in self.joints):
+        if (
+            isinstance(self.joints, str)
+            or not self.joints
+            or not all(isinstance(j, str) and j for j in self.joints)
+        ):
             raise InputError(f"{where}: joints must be non-empty names, got {self.joints!r}")
         object.__setattr__(self, "joints", tuple(self.joints))
 

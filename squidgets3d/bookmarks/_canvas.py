@@ -75,7 +75,11 @@ class Canvas:
         size = tuple(float(s) for s in np.asarray(self.size, dtype=float).reshape(-1))
         if len(size) != 2 or not all(np.isfinite(s) and s > 0 for s in size):
             raise InputError(f"{where}: size must be (width, height) > 0 [m], got {self.size!r}")
-        if not self.attributes or not all(isinstance(a, str) and a for a in self.attributes):
+        if (
+            isinstance(self.attributes, str)
+            or not self.attributes
+            or not all(isinstance(a, str) and a for a in self.attributes)
+        ):
             raise InputError(
                 f"{where}: attributes must be non-empty names, got {self.attributes!r}"
             )

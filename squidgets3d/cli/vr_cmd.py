@@ -79,6 +79,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--hide-curves", action="store_true", help="do not draw the scene's curves")
     p.add_argument(
+        "--autosave",
+        type=Path,
+        metavar="FILE",
+        help=(
+            "session file rewritten atomically after every edit, bookmark, toggle, undo and "
+            "redo (docs/session-format.md; default: the recording's name with .session.json)"
+        ),
+    )
+    p.add_argument(
         "--summary", type=Path, metavar="FILE", help="also write the session summary as JSON"
     )
     p.set_defaults(func=run)
@@ -89,8 +98,9 @@ def _ms(seconds: float) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from squidgets3d.engine import Session
     from vr.coordinates import StagePlacement
-    from vr.live import run_live
+    from vr.live import default_recording_path, run_live
 
     if args.frames is not None and args.frames < 1:
         raise InputError(f"--frames: expected a positive count, got {args.frames}")
@@ -98,6 +108,14 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--rate: expected polls per second > 0, got {args.rate}")
     placement = StagePlacement.parse(args.stage)
     scene = scenes.load(args.scene)
+    record = args.record if args.record is not None else default_recording_path(args.scene)
+    autosave = args.autosave or record.with_name(
+        record.name.removesuffix(".jsonl") + ".session.json"
+    )
+    if autosave.exists():
+        raise InputError(f"--autosave: {autosave} already exists; choose another file")
+    autosave.parent.mkdir(parents=True, exist_ok=True)
+    session = Session(scene, autosave=autosave)
     stop = threading.Event()
 
     def request_stop(signum: int, frame: object) -> None:
@@ -112,7 +130,8 @@ def run(args: argparse.Namespace) -> int:
         summary = run_live(
             scene,
             args.scene,
-            recording=args.record,
+            recording=record,
+            session=session,
             placement=placement,
             headless=args.headless_input,
             frames=args.frames,
@@ -136,6 +155,8 @@ def run(args: argparse.Namespace) -> int:
     for record in summary.records:
         kinds[record.kind] = kinds.get(record.kind, 0) + 1
     print(f"recording: {summary.recording} ({summary.events} events, profile {summary.profile})")
+    if autosave.exists():
+        print(f"session: {autosave} (squidgets3d session info|export|render)")
     print(f"input: {summary.polls} polls; edits: {kinds or 'none'}")
     last = next((r for r in reversed(summary.records) if r.curve), None)
     if last is not None:

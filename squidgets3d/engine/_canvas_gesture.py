@@ -11,7 +11,8 @@ In this order, on the canvas's own bookmarks and chains (everything in its plane
    `ON_CURVE` of it, on average, in the plane) that also matches it selects it: a bookmark
    restores its pose; along a chain, the pose at the stroke's end. Bookmarks come first:
    a chain is considered only when the stroke is over no bookmark;
-4. crossing a chain path sets its parameter where the stroke crosses it;
+4. crossing a chain path sets its parameter where the stroke crosses it; a stroke more
+   than 45 degrees across the path (a tick) is read so before rule 3's "along the path";
 5. any other stroke (not a click) becomes a new bookmark: the stroke projected onto the
    canvas. A click on empty canvas does nothing.
 """
@@ -104,7 +105,12 @@ def canvas_gesture(
         if _on(board_item(c.name), items)
         and _mean_distance(uv, canvas.plane_coords(c.local_points)[0]) <= ON_CURVE
     ]
-    curves = [c for c in near if c.name.startswith("bookmark:")] or near
+    curves = [c for c in near if c.name.startswith("bookmark:")]
+    if not curves:  # over no bookmark: a stroke steeply across a chain path is a crossing
+        crossing = _steep_crossing(uv, order, items, shapes)
+        if crossing is not None:
+            return crossing
+        curves = near
     if curves:
         found = match_curves(
             points,
@@ -134,6 +140,28 @@ def canvas_gesture(
     if click:
         return None
     return CanvasGesture("bookmark", points=canvas.project(points))
+
+
+def _steep_crossing(
+    uv: np.ndarray,
+    order: list[tuple[int, int]],
+    items: list[tuple[str, str]],
+    shapes: list[np.ndarray],
+) -> CanvasGesture | None:
+    """Rule 4 for a stroke whose chord is more than 45 degrees off the chain path it
+    crosses (a tick across it), before rule 3 can read it as a stroke along the path."""
+    chord = uv[-1] - uv[0]
+    for i, _ in order:
+        if items[i][0] != "chain":
+            continue
+        path = shapes[i]
+        along = path[-1] - path[0]
+        norms = float(np.linalg.norm(chord) * np.linalg.norm(along))
+        if norms > 0 and abs(float(chord @ along)) / norms < np.cos(np.pi / 4):
+            parameter = parameter_at_crossing(uv, path)
+            if parameter is not None:
+                return CanvasGesture("scrub", (items[i][1],), parameter=parameter)
+    return None
 
 
 def _runs_along(crossed: tuple[str, ...], chain: tuple[str, ...]) -> bool:

@@ -154,13 +154,13 @@ def test_tick_crossing_a_chain_path_scrubs_where_it_crosses(u, parameter, seed) 
 
 @pytest.mark.parametrize("seed", [None, *SEEDS])
 def test_slanted_tick_crossing_a_chain_path_scrubs_near_where_it_crosses(seed) -> None:
-    # drawn up and to the right, crossing the path at u = -0.05 (parameter 0.25) and ending
-    # above u = -0.035 (0.325): rule 4 scrubs to the crossing, but a stroke this close to
-    # the path also counts as drawn along it (rule 3), which scrubs to the stroke's end
+    # drawn up and to the right (53 degrees across the path), crossing it at u = -0.05
+    # (parameter 0.25) and ending above u = -0.035 (0.325): a tick across the path, so the
+    # parameter is where it crosses, not where it ends (which a stroke along the path sets)
     uv = line([-0.065, -0.02], [-0.035, 0.02], 9)
     g = gesture(uv, chained=True, seed=seed)
     assert g is not None and (g.kind, g.names) == ("scrub", ("ch",))
-    assert g.parameter is not None and 0.23 <= g.parameter <= 0.345
+    assert g.parameter == pytest.approx(0.25, abs=1e-9 if seed is None else 0.02)
 
 
 @pytest.mark.parametrize("seed", [None, *SEEDS])
