@@ -30,7 +30,9 @@ def _unit(value: npt.ArrayLike, what: str) -> np.ndarray:
     n = float(np.linalg.norm(v))
     if n < 1e-9:
         raise InputError(f"{what}: must not be the zero vector")
-    return v / n
+    # a unit vector already is kept bit for bit (a canvas rebuilt from its own fields, as
+    # with_visible and saved sessions do, stays equal)
+    return v if abs(n - 1.0) <= 1e-12 else v / n
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -68,10 +70,11 @@ class Canvas:
         up = np.array(self.up, dtype=float).reshape(-1)
         if up.shape != (3,) or not np.all(np.isfinite(up)):
             raise InputError(f"{where}: up must be 3 finite numbers, got {self.up!r}")
-        up = up - float(up @ normal) * normal
+        if abs(float(up @ normal)) > 1e-12:
+            up = up - float(up @ normal) * normal
         if float(np.linalg.norm(up)) < 1e-6:
             raise InputError(f"{where}: up must not be parallel to the normal")
-        up = up / np.linalg.norm(up)
+        up = _unit(up, f"{where}: up")
         size = tuple(float(s) for s in np.asarray(self.size, dtype=float).reshape(-1))
         if len(size) != 2 or not all(np.isfinite(s) and s > 0 for s in size):
             raise InputError(f"{where}: size must be (width, height) > 0 [m], got {self.size!r}")
