@@ -98,28 +98,34 @@ def _unit_clip(x: np.ndarray) -> np.ndarray:
 def _project(points: np.ndarray, t: _Targets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Closest points ``(K, n, 3)`` on the two segments at each point's nearest vertex, their
     parameters ``(K, n)`` and the blended unit tangents there ``(K, n, 3)``."""
+    count, n = points.shape[:2]
+    size = t.vertices.shape[1]
     d2 = t.squared[:, None, :] - 2.0 * points @ t.columns
     nearest = np.argmin(d2, axis=2)  # never the padding (its squared norm is infinite)
-    k = np.arange(points.shape[0])[:, None]
-    ahead = np.minimum(nearest, t.last)  # segment starting at the vertex
-    behind = np.maximum(nearest - 1, 0)  # segment ending at it
-    rel_a = points - t.vertices[k, ahead]
-    rel_b = points - t.vertices[k, behind]
-    step_a, step_b = t.steps[k, ahead], t.steps[k, behind]
-    t_a = _unit_clip(np.einsum("kij,kij->ki", rel_a, step_a) * t.inverse2[k, ahead])
-    t_b = _unit_clip(np.einsum("kij,kij->ki", rel_b, step_b) * t.inverse2[k, behind])
-    d_a = rel_a - t_a[..., None] * step_a
-    d_b = rel_b - t_b[..., None] * step_b
-    use_b = np.einsum("kij,kij->ki", d_b, d_b) < np.einsum("kij,kij->ki", d_a, d_a)
-    seg = np.where(use_b, behind, ahead)
-    tp = np.where(use_b, t_b, t_a)
-    closest = points - np.where(use_b[..., None], d_b, d_a)
-    tangent = (1.0 - tp)[..., None] * t.units[k, seg] + tp[..., None] * t.units[k, seg + 1]
+    # Both candidate segments at once: the one starting at the vertex ("ahead", first half)
+    # and the one ending at it; gathered by flat index (vertex j of target k at k M + j,
+    # segment j at k (M - 1) + j).
+    rows = np.arange(count)[:, None]
+    both = np.concatenate([np.minimum(nearest, t.last), np.maximum(nearest - 1, 0)], axis=1)
+    vertex = both + rows * size
+    segment = both + rows * (size - 1)
+    rel = np.concatenate([points, points], axis=1) - t.vertices.reshape(-1, 3)[vertex]
+    step = t.steps.reshape(-1, 3)[segment]
+    along = _unit_clip(np.einsum("kij,kij->ki", rel, step) * t.inverse2.reshape(-1)[segment])
+    offset = rel - along[..., None] * step
+    dist2 = np.einsum("kij,kij->ki", offset, offset)
+    use_b = dist2[:, n:] < dist2[:, :n]
+    seg_vertex = np.where(use_b, vertex[:, n:], vertex[:, :n])
+    seg = np.where(use_b, segment[:, n:], segment[:, :n])
+    tp = np.where(use_b, along[:, n:], along[:, :n])
+    closest = points - np.where(use_b[..., None], offset[:, n:], offset[:, :n])
+    units = t.units.reshape(-1, 3)
+    tangent = (1.0 - tp)[..., None] * units[seg_vertex] + tp[..., None] * units[seg_vertex + 1]
     norm = np.sqrt(np.einsum("kij,kij->ki", tangent, tangent))
     tangent = np.divide(
         tangent, norm[..., None], out=np.zeros_like(tangent), where=norm[..., None] > 0
     )
-    return closest, t.params[k, seg] + tp * t.dparams[k, seg], tangent
+    return closest, t.params.reshape(-1)[seg_vertex] + tp * t.dparams.reshape(-1)[seg], tangent
 
 
 def _kabsch(

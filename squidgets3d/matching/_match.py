@@ -12,7 +12,7 @@ import numpy.typing as npt
 
 from squidgets3d.matching._candidate import icp_samples, match_curve, setup_curve
 from squidgets3d.matching._click import match_click
-from squidgets3d.matching._corners import detect_corners
+from squidgets3d.matching._corners import Corners, detect_corners
 from squidgets3d.matching._energy import CurveGeometry, Scored, sample_segments
 from squidgets3d.matching._fast import arc_params, at_arc_length
 from squidgets3d.matching._icp import icp_many
@@ -188,19 +188,7 @@ def _match_centred(
             max_energy=checked.max_energy,
         )
         return _finish(found, checked.top_k)
-    prepared = prepare_stroke(
-        points,
-        smoothing=weights.smoothing,
-        min_angle=weights.corner_angle,
-        corner_scale=weights.corner_scale,
-    )
-    corners = detect_corners(
-        prepared.points,
-        prepared.params,
-        prepared.spacing,
-        min_angle=weights.corner_angle,
-        corner_scale=weights.corner_scale,
-    )
+    prepared, corners = _prepare(points, weights)
     count = len(checked.curves)
     if prune:
         # The spatial energy measures distances to the resampled curve, whose chords lie
@@ -252,13 +240,12 @@ def _match_centred(
         fine = {i: float(bounds[i]) for i in chunk}
         queue = chunk
         if prune and (len(chunk) > 1 or not first):
-            refined = refined_lower_bounds(
+            refined = _exact_bounds(
                 mapped_samples,
                 mapped_corners,
-                [geometries[i].metric_polyline for i in chunk],
-                0.5 * np.array([spacings[i] for i in chunk]),
-                weights.translation,
-                weights.corner,
+                [geometries[i] for i in chunk],
+                [spacings[i] for i in chunk],
+                weights,
             )
             fine = {i: max(fine[i], r) for i, r in zip(chunk, refined.tolist(), strict=True)}
             queue = sorted(chunk, key=lambda i: fine[i])
@@ -302,6 +289,82 @@ def _match_centred(
         _to_match(index, result, geometry, prepared, points, input_params)
         for _, index, result, geometry in scored
     ]
+
+
+def _exact_bounds(
+    mapped_samples: np.ndarray,
+    mapped_corners: np.ndarray,
+    geometries: list[CurveGeometry],
+    spacings: list[float],
+    weights: MatchWeights,
+) -> np.ndarray:
+    """The exact lower bounds (``_prune.refined_lower_bounds``) of some curves' energies."""
+    return refined_lower_bounds(
+        mapped_samples,
+        mapped_corners,
+        [g.metric_polyline for g in geometries],
+        0.5 * np.array(spacings),
+        weights.translation,
+        weights.corner,
+    )
+
+
+def _lower_bounds(
+    stroke: npt.ArrayLike,
+    curves: Sequence[npt.ArrayLike],
+    *,
+    closed: Sequence[bool] | None,
+    weights: MatchWeights,
+    eye: npt.ArrayLike | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Both pruning bounds of every curve, ``(coarse, exact)`` (for tests; not for clicks)."""
+    checked = check_inputs(stroke, curves, closed, weights, eye, None, None)
+    origin = checked.stroke.mean(axis=0)
+    points = drop_duplicate_points(checked.stroke - origin)
+    eye_c = None if checked.eye is None else checked.eye - origin
+    metric = depth_metric(eye_c, points.mean(axis=0), weights.depth)
+    prepared, corners = _prepare(points, weights)
+    view_spacing = np.maximum(
+        min(prepared.spacing, MAX_CURVE_SPACING), checked.lengths / (MAX_CURVE_SAMPLES - 1)
+    )
+    coarse = energy_lower_bounds(
+        prepared.spatial,
+        checked.stacked,
+        checked.columns,
+        origin,
+        checked.starts,
+        checked.longest + view_spacing,
+        _metric_or_none(metric),
+        weights.translation,
+    )
+    slices = _Slices(checked.stacked, checked.starts, origin)
+    geometries = [_geometry(slices[i], bool(checked.closed[i]), metric) for i in range(len(slices))]
+    exact = _exact_bounds(
+        prepared.spatial @ metric.T,
+        at_arc_length(prepared.points, prepared.params, corners.params) @ metric.T,
+        geometries,
+        [curve_spacing(float(g.params[-1]), prepared.spacing) for g in geometries],
+        weights,
+    )
+    return coarse, exact
+
+
+def _prepare(points: np.ndarray, weights: MatchWeights) -> tuple[PreparedStroke, Corners]:
+    """The prepared stroke (resampled, smoothed, hooks cut) and its corners."""
+    prepared = prepare_stroke(
+        points,
+        smoothing=weights.smoothing,
+        min_angle=weights.corner_angle,
+        corner_scale=weights.corner_scale,
+    )
+    corners = detect_corners(
+        prepared.points,
+        prepared.params,
+        prepared.spacing,
+        min_angle=weights.corner_angle,
+        corner_scale=weights.corner_scale,
+    )
+    return prepared, corners
 
 
 def _metric_or_none(metric: np.ndarray) -> np.ndarray | None:
