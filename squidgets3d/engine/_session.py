@@ -1073,7 +1073,11 @@ class Session:
             self._commit(f"canvas:{canvas.name}", before)
             out.append(self._record(time, "canvas", None, None, q, q, None, subject=canvas.name))
         elif action == "set_keyframe":
-            target = self.scene.keyframe_qpos(str(argument))  # unknown: SceneError listing them
+            if argument not in self.scene.keyframe_names:
+                raise InputError(
+                    f"unknown keyframe {argument!r}; known: {list(self.scene.keyframe_names)}"
+                )
+            target = self.scene.keyframe_qpos(str(argument))
             state = self.state
             self._selection = None
             self._set_pose(target)

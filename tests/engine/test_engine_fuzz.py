@@ -10,6 +10,7 @@ file runs in about 20 s on the shared 2-core machine.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -22,6 +23,7 @@ from hypothesis import event as note
 from hypothesis import strategies as st
 
 import scenes
+from squidgets3d.bookmarks import Canvas
 from squidgets3d.engine import Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import (
@@ -313,12 +315,29 @@ op_strategy = st.one_of(
                 ("toggle_constraint", "balance"),
                 ("toggle_constraint", "no_such_constraint"),
                 ("toggle_constraint", "Joint_Limits"),
+                ("set_keyframe", "raise"),
+                ("set_keyframe", "nope"),
+                ("new_canvas", None),
+                ("toggle_canvas", "poses"),
+                ("toggle_canvas", "nope"),
+                ("delete_bookmark", "bookmark_1"),
+                ("delete_chain", "chain_1"),
             ]
         ),
+    ),
+    # a stroke on the axe scene's "poses" canvas: a tick, a line across it or a zig-zag
+    st.tuples(
+        st.just("canvas"),
+        st.sampled_from(["tick", "across", "zigzag", "click"]),
+        st.floats(-0.2, 0.2),
+        st.floats(-0.15, 0.15),
     ),
     st.tuples(st.just("backwards"), st.sampled_from(["left", "right"]), st.floats(1e-6, 1.0)),
     st.tuples(st.just("junk"), st.sampled_from([None, "sample", 3, {"time": 1.0}, object()])),
 )
+
+
+CANVAS = Canvas.from_spec(scenes.load("axe_chopper").definition.canvases[0])
 
 
 class Clock:
@@ -375,6 +394,24 @@ class Clock:
                 out.append(self.sample(hand, self.tick(0.011), pts[0], 1.0, tracking_valid=False))
             out.append(self.sample(hand, self.tick(0.011), pts[-1], 0.0))
             return out
+        if kind == "canvas":
+            _, shape, u, v = op
+            plane = {
+                "tick": [[u - 0.02, v - 0.03], [u + 0.03, v + 0.04]],
+                "across": [[-0.22, v], [0.22, v]],
+                "zigzag": [[u + 0.03 * (-1) ** k, v - 0.04 + 0.016 * k] for k in range(6)],
+                "click": [[u, v], [u, v]],
+            }[shape]
+            corners = np.asarray(plane, dtype=float)
+            dense = np.concatenate(
+                [np.linspace(a, b, 8, endpoint=False) for a, b in itertools.pairwise(corners)]
+                + [corners[-1:]]
+            )
+            out = []
+            for p in CANVAS.from_plane(dense) + 0.01 * CANVAS.normal:
+                out.append(self.sample("right", self.tick(0.011), p, 1.0))
+            out.append(self.sample("right", self.tick(0.011), p, 0.0))
+            return out
         if kind == "head":
             _, pos, valid = op
             return [HeadSample(time=self.tick(0.011), pose=Pose(pos), tracking_valid=valid)]
@@ -413,7 +450,7 @@ def test_random_interleavings(
     )
     rig = next(c for c in session.curves if c.name == "rig:axe_handle")
     clock = Clock(rig.world_points(session.data))
-    start = session.qpos
+    start, start_state = session.qpos, session.state
     limits = True  # until joint_limits is switched off
     for op in ops:
         for event in clock.events(op):
@@ -432,6 +469,7 @@ def test_random_interleavings(
     while session.history.can_undo:
         feed_checked(session, ActionEvent(time=clock.tick(0.01), action="undo"), limits=limits)
     np.testing.assert_array_equal(session.qpos, start)
+    assert session.state.same_as(start_state)  # the board and the constraint settings too
 
 
 def test_an_edit_on_the_desk_lamp_reports_plausibility() -> None:
