@@ -10,6 +10,11 @@ call (wall clock, `perf_counter`):
   samples that ran a live match.
 * select-drag sample: a sample of the dragging hand while squeeze is held: one warm-started
   `DragSolver.update` (4 Gauss-Newton steps at most) and the pose update;
+* chain scrub sample (`bookmark_chop`): a sample of the hand dragging along a bookmark
+  chain: the nearest path point, the blend of two bookmarks, restored through the
+  constraints (a constrained solve whenever the blend breaks the grips or the feet);
+* bookmark steps: the sample ending a stroke on a canvas that draws a bookmark, chains
+  bookmarks, restores one or scrubs a chain by a tick;
 * one-stroke edit: the sample that ends a stroke in the one_stroke workflow: match the
   stroke (128 points) against every curve, vertex targets, the constrained solve to
   convergence, the plausibility report (no simulated hold), the history entry.
@@ -62,6 +67,9 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {
         "sample": [],
         "drag": [],
+        "scrub": [],
+        "bookmark": [],
+        "restore": [],
         "live": [],
         "live_match_alone": [],
         "edit": [],
@@ -84,7 +92,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
         ms = (time.perf_counter() - t0) * 1e3
         if dragging and session._drag is not None and isinstance(event, ControllerSample):
             if event.hand == session._drag.hand and event.tracking_valid:
-                out["drag"].append(ms)
+                out["scrub" if session._drag.chain is not None else "drag"].append(ms)
         if (
             isinstance(event, ControllerSample)
             and drawing
@@ -108,6 +116,10 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                 )
                 out["live_match_alone"].append((time.perf_counter() - t0) * 1e3)
         for r in records:
+            if r.stroke is not None and r.kind in ("bookmark", "chain"):
+                out["bookmark"].append(ms)
+            if r.stroke is not None and r.kind in ("restore", "scrub"):
+                out["restore"].append(ms)
             if r.kind == "one_stroke" and r.stroke is not None:
                 out["edit"].append(ms)
                 # matching alone, at the pose the edit started from
@@ -185,6 +197,11 @@ def main() -> None:
     print(row("  peer: live match_curves alone", c["live_match_alone"]))
     print(row("select-drag sample (DragSolver, warm start)", c["drag"]))
     print(row("  peer: same, unconstrained", u["drag"]))
+    print(row("chain scrub sample (blend + restore)", c["scrub"]))
+    print(row("  peer: same, unconstrained", u["scrub"]))
+    print(row("canvas stroke: new bookmark or chain", c["bookmark"]))
+    print(row("canvas stroke: restore or scrub", c["restore"]))
+    print(row("  peer: same, unconstrained", u["restore"]))
     print(row("one-stroke edit (constrained, default)", c["edit"]))
     print(row("  peer: same edit, unconstrained solve", u["edit"]))
     print(row("  peer: match_curves of the stroke alone", c["edit_match_alone"]))
