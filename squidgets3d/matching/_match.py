@@ -107,23 +107,22 @@ def _match_curves(
     origin = checked.stroke.mean(axis=0)
     checked = checked._replace(
         stroke=checked.stroke - origin,
-        curves=_Slices(checked.stacked, checked.starts, origin),
+        curves=_Slices(checked.curves, origin),
         eye=None if checked.eye is None else checked.eye - origin,
     )
     return [_moved(m, origin) for m in _match_centred(checked, origin, weights, prune)]
 
 
 class _Slices(Sequence[np.ndarray]):
-    """The curves relative to ``origin``, made from the stacked vertices only when asked for
-    (most are pruned without being looked at)."""
+    """The curves relative to ``origin``, made only when asked for (most are pruned without
+    being looked at)."""
 
-    def __init__(self, stacked: np.ndarray, starts: np.ndarray, origin: np.ndarray) -> None:
-        self._stacked = stacked
+    def __init__(self, curves: Sequence[np.ndarray], origin: np.ndarray) -> None:
+        self._curves = curves
         self._origin = origin
-        self._bounds = np.append(starts, stacked.shape[0]).tolist()
 
     def __len__(self) -> int:
-        return len(self._bounds) - 1
+        return len(self._curves)
 
     @overload
     def __getitem__(self, index: int) -> np.ndarray: ...
@@ -138,7 +137,7 @@ class _Slices(Sequence[np.ndarray]):
             index += len(self)
         if not 0 <= index < len(self):
             raise IndexError(index)
-        return self._stacked[self._bounds[index] : self._bounds[index + 1]] - self._origin
+        return self._curves[index] - self._origin
 
 
 def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:
@@ -156,8 +155,8 @@ def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:
 def _match_centred(
     checked: CheckedInput, origin: np.ndarray, weights: MatchWeights, prune: bool
 ) -> list[CurveMatch]:
-    """:func:`match_curves` on input relative to ``origin`` (``checked.stacked`` is not:
-    the curves that matter are moved as needed)."""
+    """:func:`match_curves` on input relative to ``origin`` (``checked.columns`` is not: the
+    curves that matter are moved as needed)."""
     points = drop_duplicate_points(checked.stroke)
     metric = depth_metric(checked.eye, points.mean(axis=0), weights.depth)
     input_params = arc_length_params(points)
@@ -166,7 +165,7 @@ def _match_centred(
         bounds = (
             energy_lower_bounds(
                 click[None, :],
-                checked.stacked,
+                checked.arrays,
                 checked.columns,
                 origin,
                 checked.starts,
@@ -198,7 +197,7 @@ def _match_centred(
         )
         bounds = energy_lower_bounds(
             prepared.spatial,
-            checked.stacked,
+            checked.arrays,
             checked.columns,
             origin,
             checked.starts,
@@ -329,7 +328,7 @@ def _lower_bounds(
     )
     coarse = energy_lower_bounds(
         prepared.spatial,
-        checked.stacked,
+        checked.arrays,
         checked.columns,
         origin,
         checked.starts,
@@ -337,7 +336,7 @@ def _lower_bounds(
         _metric_or_none(metric),
         weights.translation,
     )
-    slices = _Slices(checked.stacked, checked.starts, origin)
+    slices = _Slices(checked.curves, origin)
     geometries = [_geometry(slices[i], bool(checked.closed[i]), metric) for i in range(len(slices))]
     exact = _exact_bounds(
         prepared.spatial @ metric.T,

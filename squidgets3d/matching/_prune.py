@@ -24,7 +24,7 @@ import numpy as np
 
 def energy_lower_bounds(
     samples: np.ndarray,
-    stacked: np.ndarray,
+    curves: list[np.ndarray],
     columns: np.ndarray,
     origin: np.ndarray,
     starts: np.ndarray,
@@ -38,11 +38,11 @@ def energy_lower_bounds(
     Args:
         samples: ``(k, 3)`` [m] the stroke samples of the spatial energy, relative to
             ``origin``.
-        stacked: ``(N, 3)`` [m] every curve's vertices, curve after curve (not relative to
-            ``origin``: only the vertices that matter are moved).
-        columns: ``(3, N)`` the same, transposed (contiguous).
+        curves: the ``C`` curves' vertices ``(m_i, 3)`` [m] (not relative to ``origin``:
+            only the vertices that matter are moved).
+        columns: ``(3, N)`` all their vertices, curve after curve, as coordinate rows.
         origin: ``(3,)`` [m] the stroke's centre, which the computation is relative to.
-        starts: ``(C,)`` index of each curve's first vertex in ``stacked``.
+        starts: ``(C,)`` index of each curve's first vertex in ``columns``.
         longest: ``(C,)`` [m] each curve's longest segment (the closing one included), plus
             the spacing of its resampling when the energy measures distances to that. The
             depth metric only shortens segments, so this bounds their mapped length too.
@@ -70,19 +70,19 @@ def energy_lower_bounds(
             bounds = coarse
             if near.any():
                 keep = np.flatnonzero(near)
-                ends = np.append(starts[1:], stacked.shape[0])
-                rows = np.concatenate([np.arange(starts[c], ends[c]) for c in keep])
-                counts = ends[keep] - starts[keep]
+                counts = np.array([curves[c].shape[0] for c in keep])
                 bounds[keep] = _fine_bounds(
                     probes,
-                    stacked[rows] - origin,
+                    np.concatenate([curves[c] for c in keep]) - origin,
                     np.concatenate([[0], np.cumsum(counts)[:-1]]),
                     longest[keep],
                     metric,
                     translation,
                 )
             return bounds
-    return _fine_bounds(probes, stacked - origin, starts, longest, metric, translation)
+    return _fine_bounds(
+        probes, np.concatenate(curves) - origin, starts, longest, metric, translation
+    )
 
 
 def _fine_bounds(

@@ -14,14 +14,15 @@ from squidgets3d.matching._weights import MatchWeights
 
 
 class CheckedInput(NamedTuple):
-    """Validated input: ``stroke (n, 3)``, ``curves`` list of ``(m_i, 3)``, their vertices
-    ``stacked (N, 3)`` (and transposed, ``columns (3, N)``) with ``starts (C,)``, ``closed
-    (C,)`` bools, the ``longest (C,)`` segment of each curve [m] and its ``lengths (C,)`` [m]
-    (closing segment included), ``eye (3,)`` or None, ``top_k``, ``max_energy``."""
+    """Validated input: ``stroke (n, 3)``, ``curves`` list of ``(m_i, 3)`` (also kept as
+    ``arrays``: the matcher replaces ``curves`` by centred ones), their vertices as coordinate
+    rows ``columns (3, N)`` with ``starts (C,)``, ``closed (C,)`` bools, the ``longest (C,)``
+    segment of each curve [m] and its ``lengths (C,)`` [m] (closing segment included),
+    ``eye (3,)`` or None, ``top_k``, ``max_energy``."""
 
     stroke: np.ndarray
     curves: Sequence[np.ndarray]
-    stacked: np.ndarray
+    arrays: list[np.ndarray]
     columns: np.ndarray
     starts: np.ndarray
     closed: np.ndarray
@@ -76,9 +77,8 @@ def check_inputs(
     if count == 0:
         raise MatchInputError("curves: expected at least one curve, got an empty sequence")
     arrays = _curve_arrays(curves)
-    stacked = np.concatenate(arrays, axis=0)
-    # Coordinate rows: elementwise work on (N, 3) runs a 3-long inner loop, much slower.
-    columns = np.ascontiguousarray(stacked.T)
+    # Coordinate rows (3, N): elementwise work on (N, 3) runs a 3-long inner loop, much slower.
+    columns = np.concatenate([a.T for a in arrays], axis=1)
     sizes = np.array([a.shape[0] for a in arrays])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     if not np.isfinite(columns.sum()):  # finite when all are (unless it overflows)
@@ -86,7 +86,10 @@ def check_inputs(
         if bad:
             raise MatchInputError(f"curves[{bad[0]}]: contains NaN or infinite values")
     diffs = np.diff(columns, axis=1)
-    steps = np.sqrt(diffs[0] * diffs[0] + diffs[1] * diffs[1] + diffs[2] * diffs[2])
+    diffs *= diffs
+    steps = diffs[0] + diffs[1]
+    steps += diffs[2]
+    np.sqrt(steps, out=steps)
     steps[starts[1:] - 1] = 0.0  # no step between curves
     lengths = np.add.reduceat(np.append(steps, 0.0), starts)
     if np.any(lengths <= 0.0):
@@ -123,15 +126,15 @@ def check_inputs(
     limit = weights.max_energy if max_energy is None else max_energy
     if not isinstance(limit, int | float | np.floating) or math.isnan(limit):
         raise MatchInputError(f"max_energy: expected None or a number, got {max_energy!r}")
-    ends = np.append(starts[1:], stacked.shape[0]) - 1
+    ends = np.append(starts[1:], columns.shape[1]) - 1
     longest = np.maximum.reduceat(np.append(steps, 0.0), starts)
-    closing = np.linalg.norm(stacked[ends] - stacked[starts], axis=1)
+    closing = np.linalg.norm((columns[:, ends] - columns[:, starts]).T, axis=1)
     longest = np.where(flags, np.maximum(longest, closing), longest)
     lengths = np.where(flags, lengths + closing, lengths)
     return CheckedInput(
         points,
         arrays,
-        stacked,
+        arrays,
         columns,
         starts,
         flags,
