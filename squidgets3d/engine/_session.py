@@ -1,17 +1,18 @@
 """`Session`: input events in, selections and pose edits out, through the paper's workflows.
 
 See docs/engine.md. All state changes happen in `feed`; an event that raises `InputError`
-leaves the session unchanged (edits made before are kept).
+leaves the session unchanged (edits made before are kept). The session is cut in three:
+this module (curves, the document and its history, events, strokes, selection, pose edits,
+actions), `_bookmark_steps` (strokes on canvases, restores, chains) and `_drag_steps`
+(select-drag and chain scrubs), the last two mixed into `Session`.
 """
 
 from __future__ import annotations
 
-import itertools
 import logging
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
 from pathlib import Path
 
 import mujoco
@@ -20,22 +21,20 @@ import numpy as np
 from scenes import Scene
 from squidgets3d.bookmarks import (
     Board,
-    Bookmark,
     Canvas,
-    Chain,
-    blend,
     board_curves,
     board_item,
-    canvas_facing,
-    closest_parameter,
-    with_values,
 )
 from squidgets3d.curves import CurveSet, SquidgetCurve, abstraction_curves, rig_curves
-from squidgets3d.curves._attributes import attribute_joints
-from squidgets3d.engine._canvas_gesture import canvas_gesture
-from squidgets3d.engine._editor import ConstrainedEditor, DragHandle, Editor, EditOutcome
+from squidgets3d.engine._bookmark_steps import BOOKMARK_POINTS as BOOKMARK_POINTS
+from squidgets3d.engine._bookmark_steps import BookmarkSteps
+from squidgets3d.engine._drag_steps import SQUEEZE_PRESS as SQUEEZE_PRESS
+from squidgets3d.engine._drag_steps import SQUEEZE_RELEASE as SQUEEZE_RELEASE
+from squidgets3d.engine._drag_steps import DragSteps
+from squidgets3d.engine._editor import ConstrainedEditor, Editor, EditOutcome
 from squidgets3d.engine._history import History
 from squidgets3d.engine._records import EditRecord, Feedback, SolveSummary
+from squidgets3d.engine._selection import _click_match, _Drag, _reindexed, _Selection, _subsample
 from squidgets3d.engine._state import SessionState
 from squidgets3d.engine._stroke import Stroke, StrokeBuilder
 from squidgets3d.engine._targets import vertex_targets
@@ -56,40 +55,11 @@ DEFAULT_BUTTON_ACTIONS: Mapping[str, str] = {
     "menu": "cycle_workflow",
 }
 STICK_FLICK = 0.8
-SQUEEZE_PRESS = 0.6
-SQUEEZE_RELEASE = 0.4
 # Abstraction curves are recomputed when the head has moved this far [m] from the eye they
 # were computed for (and no stroke or drag is in progress).
 EYE_MOVE_THRESHOLD = 0.10
 # Matches considered when picking the selection and its alternates (see Session._distinct).
 ALTERNATE_POOL = 12
-# A bookmark keeps at most this many points of the stroke it was drawn with.
-BOOKMARK_POINTS = 64
-
-
-@dataclass
-class _Selection:
-    index: int
-    match: CurveMatch
-    alternates: list[CurveMatch]
-    pending: bool  # one_stroke: selected by a click, the next stroke manipulates it
-    applied_edit: bool  # a one-stroke edit was made with this match (next candidate redoes)
-
-
-@dataclass
-class _Drag:
-    hand: str
-    index: int
-    points: np.ndarray  # (v,) dragged vertex indices
-    start_points: np.ndarray  # (v, 3) [m] their world positions when the drag began
-    start_rot: np.ndarray  # (3, 3) controller orientation when the drag began
-    start_pos: np.ndarray  # (3,) [m] controller position when the drag began
-    qpos_before: np.ndarray
-    handle: DragHandle | None  # None for a chain scrub (each sample restores a blend)
-    state_before: SessionState
-    last: EditOutcome | None = None
-    chain: str | None = None  # scrubbing along this chain's path
-    parameter: float = 0.0
 
 
 def rig_body_attributes(scene: Scene) -> dict[str, list[str]]:
@@ -118,24 +88,6 @@ def default_eye(scene: Scene) -> np.ndarray:
     return default_camera(scene).eye
 
 
-def _subsample(points: np.ndarray, k: int) -> np.ndarray:
-    """At most k rows of points, evenly by index, keeping both ends (deterministic)."""
-    if points.shape[0] <= k:
-        return points
-    return points[np.unique(np.linspace(0, points.shape[0] - 1, k).round().astype(int))]
-
-
-def _rotation(quat: np.ndarray) -> np.ndarray:
-    mat = np.zeros(9)
-    mujoco.mju_quat2Mat(mat, np.asarray(quat, dtype=float))
-    return mat.reshape(3, 3)
-
-
-def _reindexed(m: CurveMatch, index: int) -> CurveMatch:
-    """The same match pointing at curve `index` of a new curve list."""
-    return replace(m, index=index)
-
-
 def _registered() -> tuple[str, ...]:
     import scenes
 
@@ -146,35 +98,7 @@ def _source(scene: Scene) -> str | None:
     return str(scene.source) if scene.source is not None else None
 
 
-def _click_match(index: int, world: np.ndarray, point: np.ndarray) -> CurveMatch:
-    """A one-correspondence match: the nearest point of polyline `world` (k, 3) to `point`."""
-    a, b = world[:-1], world[1:]
-    ab = b - a
-    t = np.clip(
-        np.einsum("ij,ij->i", point - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18),
-        0.0,
-        1.0,
-    )
-    near = a + t[:, None] * ab
-    i = int(np.argmin(np.linalg.norm(near - point, axis=1)))
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(ab, axis=1))])
-    param = cum[i] + t[i] * np.linalg.norm(ab[i])
-    transform = np.eye(4)
-    transform[:3, 3] = point - near[i]
-    return CurveMatch(
-        index,
-        float(np.linalg.norm(point - near[i])),
-        0.0,
-        np.array([param]),
-        np.zeros(1),
-        near[i][None, :].copy(),
-        np.array(point, dtype=float)[None, :],
-        transform,
-        click=True,
-    )
-
-
-class Session:
+class Session(BookmarkSteps, DragSteps):
     """An interaction session over a scene (see docs/engine.md).
 
     Args:
@@ -711,328 +635,6 @@ class Session:
         self.data.qpos[:] = qpos
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
-
-    # ---------------------------------------------------------------- bookmarks
-    def _canvas_taking(self, points: np.ndarray) -> Canvas | None:
-        """The visible canvas a stroke is drawn on (the nearest, if several), or None."""
-        taking = [c for c in self.board.visible_canvases() if c.takes(points)]
-        if not taking:
-            return None
-        return min(taking, key=lambda c: float(np.mean(np.abs(c.plane_coords(points)[1]))))
-
-    def _canvas_stroke(self, stroke: Stroke, canvas: Canvas) -> EditRecord:
-        points = _subsample(stroke.points, self.stroke_points)
-        time = stroke.times[-1]
-        gesture = canvas_gesture(
-            self.board,
-            canvas,
-            points,
-            click=stroke.click,
-            model=self.model,
-            eye=self._eye,
-            weights=self._weights("select"),
-        )
-        q = self.qpos
-        if gesture is None:
-            self._nothing = True
-            return self._record(time, "nothing_selected", stroke, None, q, q, None)
-        self._nothing = False
-        if gesture.kind == "bookmark":
-            assert gesture.points is not None
-            return self._new_bookmark(time, stroke, canvas, gesture.points)
-        if gesture.kind == "chain":
-            return self._new_chain(time, stroke, canvas, gesture.names)
-        if gesture.kind in ("delete_bookmark", "delete_chain"):
-            kind = "bookmark" if gesture.kind == "delete_bookmark" else "chain"
-            return self._delete(time, stroke, kind, gesture.names[0])
-        name = gesture.names[0]
-        prefix = "bookmark:" if gesture.kind == "restore" else "chain:"
-        index = next(i for i, c in enumerate(self.curves) if c.name == prefix + name)
-        match = _click_match(index, self.curves[index].world_points(self.data), points[-1])
-        if gesture.energy is not None:
-            match = replace(match, energy=gesture.energy, click=False)
-        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
-        if gesture.kind == "restore":
-            return self._restore_bookmark(time, stroke, name, match)
-        assert gesture.parameter is not None
-        return self._scrub(time, stroke, name, gesture.parameter, match)
-
-    def _activate(self, time: float, stroke: Stroke | None, m: CurveMatch) -> EditRecord:
-        """A bookmark curve was selected or manipulated: restore it, or scrub a chain to
-        the stroke's end."""
-        item = board_item(self.curves[m.index].name)
-        assert item is not None
-        if item[0] == "bookmark":
-            return self._restore_bookmark(time, stroke, item[1], m)
-        end = stroke.points[-1] if stroke is not None else m.stroke_points[-1]
-        parameter = closest_parameter(self.board.path(item[1]), np.asarray(end))
-        return self._scrub(time, stroke, item[1], parameter, m)
-
-    def _restore_bookmark(
-        self, time: float, stroke: Stroke | None, name: str, m: CurveMatch
-    ) -> EditRecord:
-        bookmark = self.board.bookmark(name)
-        state, before = self.state, self.qpos
-        target = with_values(self.model, before, bookmark.qpos, bookmark.joints)
-        outcome = self.editor.restore(
-            self.scene,
-            target,
-            self.curves[m.index],
-            disabled_constraints=self.disabled_constraints,
-        )
-        self._set_pose(outcome.qpos)
-        self._commit(f"restore:{name}", state)
-        return self._record(time, "restore", stroke, m, before, self.qpos, outcome, subject=name)
-
-    def chain_pose(
-        self, chain: str, parameter: float, base: np.ndarray | None = None
-    ) -> np.ndarray:
-        """(nq,) the blend of a chain at `parameter` in [0, 1] on `base` (default: the pose
-        now), before the constraints: the two bookmarks around it, blended (hinges
-        linearly, quaternions by slerp) over the joints both store."""
-        point = self.board.chain_point(chain, parameter)
-        a, b = self.board.bookmark(point.first), self.board.bookmark(point.second)
-        joints = tuple(j for j in a.joints if j in set(b.joints))
-        base = self.qpos if base is None else base
-        return blend(self.model, base, a.qpos, b.qpos, point.weight, joints)
-
-    def chain_sequence(
-        self, chain: str, *, per_segment: int = 4, duration: float = 2.0
-    ) -> list[tuple[str, np.ndarray, float]]:
-        """A chain as a timed sequence: each stretch between two of its bookmarks split into
-        `per_segment` equal steps of the parameter (so every bookmark is a sample), each
-        pose the chain's blend on the pose now, through the constraints (as a scrub would
-        set it), at time parameter x `duration` [s] (the path's length is its timing);
-        named `<chain>@<parameter>`. What `replay` exports as keyframes and tiles as the
-        chain's contact sheet."""
-        if isinstance(per_segment, bool) or not isinstance(per_segment, int) or per_segment < 1:
-            raise InputError(f"per_segment: expected an integer >= 1, got {per_segment!r}")
-        if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
-            raise InputError(f"duration: expected a number of seconds > 0, got {duration!r}")
-        marks = self.board.bookmark_parameters(chain)  # unknown chain: InputError
-        params = [float(marks[0])]
-        for a, b in itertools.pairwise(marks):
-            params += [float(a + (b - a) * k / per_segment) for k in range(1, per_segment)]
-            params.append(float(b))
-        base = self.qpos
-        return [
-            (f"{chain}@{p:.3f}", self._chain_restore(chain, p, base).qpos, p * float(duration))
-            for p in params
-        ]
-
-    def _chain_restore(self, chain: str, parameter: float, base: np.ndarray) -> EditOutcome:
-        curve = next(c for c in self.curves if c.name == f"chain:{chain}")
-        return self.editor.restore(
-            self.scene,
-            self.chain_pose(chain, parameter, base),
-            curve,
-            disabled_constraints=self.disabled_constraints,
-        )
-
-    def _scrub(
-        self,
-        time: float,
-        stroke: Stroke | None,
-        name: str,
-        parameter: float,
-        m: CurveMatch | None,
-    ) -> EditRecord:
-        state, before = self.state, self.qpos
-        outcome = self._chain_restore(name, parameter, before)
-        self._set_pose(outcome.qpos)
-        chain = self.board.chain(name)
-        self._set_board(self.board.with_chain(replace(chain, parameter=parameter)))
-        self._commit(f"scrub:{name}", state)
-        return self._record(
-            time,
-            "scrub",
-            stroke,
-            m,
-            before,
-            self.qpos,
-            outcome,
-            subject=name,
-            curve=f"chain:{name}",
-        )
-
-    def _canvas_joints(self, canvas: Canvas) -> tuple[str, ...]:
-        ids = sorted(attribute_joints(self.scene, canvas.attributes))
-        return tuple(mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ids)
-
-    def _new_bookmark(
-        self, time: float, stroke: Stroke, canvas: Canvas, points: np.ndarray
-    ) -> EditRecord:
-        state, q = self.state, self.qpos
-        name = self.board.new_name("bookmark")
-        bookmark = Bookmark(
-            name, canvas.name, _subsample(points, BOOKMARK_POINTS), q, self._canvas_joints(canvas)
-        )
-        self._set_board(self.board.with_bookmark(bookmark))
-        self._commit(f"bookmark:{name}", state)
-        self._selection = None
-        return self._record(
-            time, "bookmark", stroke, None, q, q, None, subject=name, curve=f"bookmark:{name}"
-        )
-
-    def _new_chain(
-        self, time: float, stroke: Stroke, canvas: Canvas, names: tuple[str, ...]
-    ) -> EditRecord:
-        state, q = self.state, self.qpos
-        name = self.board.new_name("chain")
-        self._set_board(self.board.with_chain(Chain(name, canvas.name, names)))
-        self._commit(f"chain:{name}", state)
-        index = next(i for i, c in enumerate(self.curves) if c.name == f"chain:{name}")
-        match = _click_match(index, self.curves[index].world_points(self.data), stroke.points[-1])
-        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
-        return self._record(
-            time, "chain", stroke, None, q, q, None, subject=name, curve=f"chain:{name}"
-        )
-
-    def _delete(self, time: float, stroke: Stroke | None, kind: str, name: str) -> EditRecord:
-        state, q = self.state, self.qpos
-        board = (
-            self.board.without_bookmark(name)
-            if kind == "bookmark"
-            else self.board.without_chain(name)
-        )  # an unknown name raises InputError, nothing changed
-        self._set_board(board)
-        self._commit(f"delete:{name}", state)
-        return self._record(
-            time, "delete", stroke, None, q, q, None, subject=name, curve=f"{kind}:{name}"
-        )
-
-    def _new_canvas(self, time: float) -> EditRecord:
-        sel = self._selection
-        if sel is None or self.curves[sel.index].kind == "bookmark":
-            raise InputError(
-                "new_canvas: select a curve first; the canvas stores that curve's attributes"
-            )
-        curve = self.curves[sel.index]
-        eye = self._eye if self._eye is not None else self._default_eye
-        if eye is None:
-            eye = self._default_eye = default_eye(self.scene)
-        state, q = self.state, self.qpos
-        name = self.board.new_name("canvas")
-        canvas = canvas_facing(
-            name, eye, curve.world_points(self.data).mean(axis=0), tuple(curve.joint_names)
-        )
-        self._set_board(self.board.with_canvas(canvas))
-        self._commit(f"canvas:{name}", state)
-        return self._record(time, "canvas", None, None, q, q, None, subject=name)
-
-    # ---------------------------------------------------------------- drag
-    def _drag_step(self, s: ControllerSample) -> list[EditRecord]:
-        drag = self._drag
-        if drag is not None and drag.hand == s.hand and s.squeeze <= SQUEEZE_RELEASE:
-            return self._end_drag(s.time)
-        pose = s.grip_pose or s.pose
-        if drag is None:
-            sel = self._selection
-            if (
-                self.workflow == "select_drag"
-                and sel is not None
-                and s.squeeze >= SQUEEZE_PRESS
-                and s.tracking_valid
-                and not self._builders[s.hand].drawing
-            ):
-                self._drag = self._start_drag(s.hand, sel, pose)
-            return []
-        if drag.hand != s.hand or not s.tracking_valid:
-            return []
-        if drag.chain is not None:  # scrub: the controller's nearest point on the path
-            path = self.board.path(drag.chain)
-            drag.parameter = closest_parameter(path, np.asarray(pose.position))
-            drag.last = self._chain_restore(drag.chain, drag.parameter, drag.qpos_before)
-        else:
-            assert drag.handle is not None
-            rot = _rotation(pose.orientation) @ drag.start_rot.T
-            targets = (drag.start_points - drag.start_pos) @ rot.T + np.asarray(pose.position)
-            drag.last = drag.handle.update(targets)
-        self._set_pose(drag.last.qpos)
-        return []
-
-    def _start_drag(self, hand: str, sel: _Selection, pose: object) -> _Drag | None:
-        curve = self.curves[sel.index]
-        item = board_item(curve.name) if curve.kind == "bookmark" else None
-        position = np.array(pose.position)  # type: ignore[attr-defined]
-        rotation = _rotation(pose.orientation)  # type: ignore[attr-defined]
-        if item is not None:
-            if item[0] != "chain":  # a discrete bookmark has nothing to drag
-                return None
-            return _Drag(
-                hand,
-                sel.index,
-                np.zeros(0, dtype=int),
-                np.zeros((0, 3)),
-                rotation,
-                position,
-                self.qpos,
-                None,
-                self.state,
-                chain=item[1],
-                parameter=self.board.chain(item[1]).parameter,
-            )
-        world = curve.world_points(self.data)
-        m = sel.match
-        points, _ = vertex_targets(
-            world, curve.closed, m.curve_params, m.curve_points, m.curve_points
-        )
-        handle = self.editor.start_drag(
-            self.scene,
-            self.qpos,
-            curve,
-            points,
-            disabled_constraints=self.disabled_constraints,
-        )
-        return _Drag(
-            hand,
-            sel.index,
-            points,
-            world[points].copy(),
-            rotation,
-            position,
-            self.qpos,
-            handle,
-            self.state,
-        )
-
-    def _end_drag(self, time: float) -> list[EditRecord]:
-        drag, self._drag = self._drag, None
-        if drag is None or drag.last is None:
-            return []
-        if drag.chain is not None:
-            chain = self.board.chain(drag.chain)
-            self._set_board(self.board.with_chain(replace(chain, parameter=drag.parameter)))
-            self._commit(f"scrub:{chain.name}", drag.state_before)
-            sel = self._selection
-            match = sel.match if sel is not None else None
-            return [
-                self._record(
-                    time,
-                    "scrub",
-                    None,
-                    match,
-                    drag.qpos_before,
-                    self.qpos,
-                    drag.last,
-                    subject=chain.name,
-                )
-            ]
-        self._commit(f"drag:{self.curves[drag.index].name}", drag.state_before)
-        sel = self._selection
-        match = sel.match if sel is not None else None
-        return [
-            self._record(
-                time,
-                "drag",
-                None,
-                match,
-                drag.qpos_before,
-                self.qpos,
-                drag.last,
-                len(drag.points),
-            )
-        ]
 
     # ---------------------------------------------------------------- actions
     def _action(self, time: float, action: str, argument: str | None) -> list[EditRecord]:

@@ -1,0 +1,276 @@
+"""The bookmark steps of a `Session`: strokes on canvases, restores, chains, scrubs.
+
+A mixin of `Session` (docs/bookmarks.md): it works on the session's board, curves,
+selection, editor and history through the attributes and helpers declared below, which
+`Session` defines.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable
+from dataclasses import replace
+
+import mujoco
+import numpy as np
+
+from scenes import Scene
+from squidgets3d.bookmarks import (
+    Board,
+    Bookmark,
+    Canvas,
+    Chain,
+    blend,
+    board_item,
+    canvas_facing,
+    closest_parameter,
+    with_values,
+)
+from squidgets3d.curves import SquidgetCurve
+from squidgets3d.curves._attributes import attribute_joints
+from squidgets3d.engine._canvas_gesture import canvas_gesture
+from squidgets3d.engine._editor import Editor, EditOutcome
+from squidgets3d.engine._records import EditRecord
+from squidgets3d.engine._selection import _click_match, _Selection, _subsample
+from squidgets3d.engine._state import SessionState
+from squidgets3d.engine._stroke import Stroke
+from squidgets3d.errors import InputError
+from squidgets3d.matching import CurveMatch, MatchWeights
+
+# A bookmark keeps at most this many points of the stroke it was drawn with.
+BOOKMARK_POINTS = 64
+
+
+class BookmarkSteps:
+    """Bookmark gestures and chain interpolation, on the state `Session` keeps."""
+
+    scene: Scene
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    board: Board
+    curves: list[SquidgetCurve]
+    editor: Editor
+    disabled_constraints: frozenset[str]
+    stroke_points: int
+    _selection: _Selection | None
+    _nothing: bool
+    _eye: np.ndarray | None
+    _default_eye: np.ndarray | None
+    state: SessionState
+    qpos: np.ndarray
+    _commit: Callable[[str, SessionState], None]
+    _set_board: Callable[[Board], None]
+    _set_pose: Callable[[np.ndarray], None]
+    _record: Callable[..., EditRecord]
+    _weights: Callable[[str], MatchWeights]
+
+    # ---------------------------------------------------------------- bookmarks
+    def _canvas_taking(self, points: np.ndarray) -> Canvas | None:
+        """The visible canvas a stroke is drawn on (the nearest, if several), or None."""
+        taking = [c for c in self.board.visible_canvases() if c.takes(points)]
+        if not taking:
+            return None
+        return min(taking, key=lambda c: float(np.mean(np.abs(c.plane_coords(points)[1]))))
+
+    def _canvas_stroke(self, stroke: Stroke, canvas: Canvas) -> EditRecord:
+        points = _subsample(stroke.points, self.stroke_points)
+        time = stroke.times[-1]
+        gesture = canvas_gesture(
+            self.board,
+            canvas,
+            points,
+            click=stroke.click,
+            model=self.model,
+            eye=self._eye,
+            weights=self._weights("select"),
+        )
+        q = self.qpos
+        if gesture is None:
+            self._nothing = True
+            return self._record(time, "nothing_selected", stroke, None, q, q, None)
+        self._nothing = False
+        if gesture.kind == "bookmark":
+            assert gesture.points is not None
+            return self._new_bookmark(time, stroke, canvas, gesture.points)
+        if gesture.kind == "chain":
+            return self._new_chain(time, stroke, canvas, gesture.names)
+        if gesture.kind in ("delete_bookmark", "delete_chain"):
+            kind = "bookmark" if gesture.kind == "delete_bookmark" else "chain"
+            return self._delete(time, stroke, kind, gesture.names[0])
+        name = gesture.names[0]
+        prefix = "bookmark:" if gesture.kind == "restore" else "chain:"
+        index = next(i for i, c in enumerate(self.curves) if c.name == prefix + name)
+        match = _click_match(index, self.curves[index].world_points(self.data), points[-1])
+        if gesture.energy is not None:
+            match = replace(match, energy=gesture.energy, click=False)
+        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
+        if gesture.kind == "restore":
+            return self._restore_bookmark(time, stroke, name, match)
+        assert gesture.parameter is not None
+        return self._scrub(time, stroke, name, gesture.parameter, match)
+
+    def _activate(self, time: float, stroke: Stroke | None, m: CurveMatch) -> EditRecord:
+        """A bookmark curve was selected or manipulated: restore it, or scrub a chain to
+        the stroke's end."""
+        item = board_item(self.curves[m.index].name)
+        assert item is not None
+        if item[0] == "bookmark":
+            return self._restore_bookmark(time, stroke, item[1], m)
+        end = stroke.points[-1] if stroke is not None else m.stroke_points[-1]
+        parameter = closest_parameter(self.board.path(item[1]), np.asarray(end))
+        return self._scrub(time, stroke, item[1], parameter, m)
+
+    def _restore_bookmark(
+        self, time: float, stroke: Stroke | None, name: str, m: CurveMatch
+    ) -> EditRecord:
+        bookmark = self.board.bookmark(name)
+        state, before = self.state, self.qpos
+        target = with_values(self.model, before, bookmark.qpos, bookmark.joints)
+        outcome = self.editor.restore(
+            self.scene,
+            target,
+            self.curves[m.index],
+            disabled_constraints=self.disabled_constraints,
+        )
+        self._set_pose(outcome.qpos)
+        self._commit(f"restore:{name}", state)
+        return self._record(time, "restore", stroke, m, before, self.qpos, outcome, subject=name)
+
+    def chain_pose(
+        self, chain: str, parameter: float, base: np.ndarray | None = None
+    ) -> np.ndarray:
+        """(nq,) the blend of a chain at `parameter` in [0, 1] on `base` (default: the pose
+        now), before the constraints: the two bookmarks around it, blended (hinges
+        linearly, quaternions by slerp) over the joints both store."""
+        point = self.board.chain_point(chain, parameter)
+        a, b = self.board.bookmark(point.first), self.board.bookmark(point.second)
+        joints = tuple(j for j in a.joints if j in set(b.joints))
+        base = self.qpos if base is None else base
+        return blend(self.model, base, a.qpos, b.qpos, point.weight, joints)
+
+    def chain_sequence(
+        self, chain: str, *, per_segment: int = 4, duration: float = 2.0
+    ) -> list[tuple[str, np.ndarray, float]]:
+        """A chain as a timed sequence: each stretch between two of its bookmarks split into
+        `per_segment` equal steps of the parameter (so every bookmark is a sample), each
+        pose the chain's blend on the pose now, through the constraints (as a scrub would
+        set it), at time parameter x `duration` [s] (the path's length is its timing);
+        named `<chain>@<parameter>`. What `replay` exports as keyframes and tiles as the
+        chain's contact sheet."""
+        if isinstance(per_segment, bool) or not isinstance(per_segment, int) or per_segment < 1:
+            raise InputError(f"per_segment: expected an integer >= 1, got {per_segment!r}")
+        if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
+            raise InputError(f"duration: expected a number of seconds > 0, got {duration!r}")
+        marks = self.board.bookmark_parameters(chain)  # unknown chain: InputError
+        params = [float(marks[0])]
+        for a, b in itertools.pairwise(marks):
+            params += [float(a + (b - a) * k / per_segment) for k in range(1, per_segment)]
+            params.append(float(b))
+        base = self.qpos
+        return [
+            (f"{chain}@{p:.3f}", self._chain_restore(chain, p, base).qpos, p * float(duration))
+            for p in params
+        ]
+
+    def _chain_restore(self, chain: str, parameter: float, base: np.ndarray) -> EditOutcome:
+        curve = next(c for c in self.curves if c.name == f"chain:{chain}")
+        return self.editor.restore(
+            self.scene,
+            self.chain_pose(chain, parameter, base),
+            curve,
+            disabled_constraints=self.disabled_constraints,
+        )
+
+    def _scrub(
+        self,
+        time: float,
+        stroke: Stroke | None,
+        name: str,
+        parameter: float,
+        m: CurveMatch | None,
+    ) -> EditRecord:
+        state, before = self.state, self.qpos
+        outcome = self._chain_restore(name, parameter, before)
+        self._set_pose(outcome.qpos)
+        chain = self.board.chain(name)
+        self._set_board(self.board.with_chain(replace(chain, parameter=parameter)))
+        self._commit(f"scrub:{name}", state)
+        return self._record(
+            time,
+            "scrub",
+            stroke,
+            m,
+            before,
+            self.qpos,
+            outcome,
+            subject=name,
+            curve=f"chain:{name}",
+        )
+
+    def _canvas_joints(self, canvas: Canvas) -> tuple[str, ...]:
+        ids = sorted(attribute_joints(self.scene, canvas.attributes))
+        return tuple(mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ids)
+
+    def _new_bookmark(
+        self, time: float, stroke: Stroke, canvas: Canvas, points: np.ndarray
+    ) -> EditRecord:
+        state, q = self.state, self.qpos
+        name = self.board.new_name("bookmark")
+        bookmark = Bookmark(
+            name, canvas.name, _subsample(points, BOOKMARK_POINTS), q, self._canvas_joints(canvas)
+        )
+        self._set_board(self.board.with_bookmark(bookmark))
+        self._commit(f"bookmark:{name}", state)
+        self._selection = None
+        return self._record(
+            time, "bookmark", stroke, None, q, q, None, subject=name, curve=f"bookmark:{name}"
+        )
+
+    def _new_chain(
+        self, time: float, stroke: Stroke, canvas: Canvas, names: tuple[str, ...]
+    ) -> EditRecord:
+        state, q = self.state, self.qpos
+        name = self.board.new_name("chain")
+        self._set_board(self.board.with_chain(Chain(name, canvas.name, names)))
+        self._commit(f"chain:{name}", state)
+        index = next(i for i, c in enumerate(self.curves) if c.name == f"chain:{name}")
+        match = _click_match(index, self.curves[index].world_points(self.data), stroke.points[-1])
+        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
+        return self._record(
+            time, "chain", stroke, None, q, q, None, subject=name, curve=f"chain:{name}"
+        )
+
+    def _delete(self, time: float, stroke: Stroke | None, kind: str, name: str) -> EditRecord:
+        state, q = self.state, self.qpos
+        board = (
+            self.board.without_bookmark(name)
+            if kind == "bookmark"
+            else self.board.without_chain(name)
+        )  # an unknown name raises InputError, nothing changed
+        self._set_board(board)
+        self._commit(f"delete:{name}", state)
+        return self._record(
+            time, "delete", stroke, None, q, q, None, subject=name, curve=f"{kind}:{name}"
+        )
+
+    def _new_canvas(self, time: float) -> EditRecord:
+        sel = self._selection
+        if sel is None or self.curves[sel.index].kind == "bookmark":
+            raise InputError(
+                "new_canvas: select a curve first; the canvas stores that curve's attributes"
+            )
+        curve = self.curves[sel.index]
+        eye = self._eye if self._eye is not None else self._default_eye
+        if eye is None:
+            from squidgets3d.engine._session import default_eye
+
+            eye = self._default_eye = default_eye(self.scene)
+        state, q = self.state, self.qpos
+        name = self.board.new_name("canvas")
+        canvas = canvas_facing(
+            name, eye, curve.world_points(self.data).mean(axis=0), tuple(curve.joint_names)
+        )
+        self._set_board(self.board.with_canvas(canvas))
+        self._commit(f"canvas:{name}", state)
+        return self._record(time, "canvas", None, None, q, q, None, subject=name)
