@@ -43,7 +43,7 @@ def test_export_writes_keys_the_viewer_loads(tmp_path: Path) -> None:
     out = tmp_path / "export"
     assert main(["session", "export", str(path), "--out", str(out), "--steps", "2"]) == 0
     scene = session.scene
-    poses = read_keyframes(out / "poses.xml", scene.model)
+    poses = read_keyframes(out / "poses_keyframes.xml", scene.model)
     assert [name for name, _, _ in poses] == ["current", "b0", "b1", "b2"]
     np.testing.assert_array_equal(poses[2][2], scene.keyframe_qpos("raise"))
     chain = read_keyframes(out / "chain_swing_keyframes.xml", scene.model)

@@ -95,29 +95,25 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_export(args: argparse.Namespace) -> int:
-    from squidgets3d.replay._keyframes import keyframes_xml, write_scene_with_keyframes
+    from squidgets3d.replay._keyframes import write_keyframe_files
 
     _, session = _open(args.file)
     scene, board = session.scene, session.board
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     poses = [("current", session.qpos), *((b.name, b.qpos) for b in board.bookmarks)]
-    (out / "poses.xml").write_text(
-        keyframes_xml(scene.model, poses, comment=f"poses of {args.file.name}"), encoding="utf-8"
+    keys, standalone = write_keyframe_files(
+        scene, poses, args.out, "poses", comment=f"poses of {args.file.name}"
     )
-    write_scene_with_keyframes(scene, poses, out / "poses_scene.xml")
-    print(f"poses: {out / 'poses.xml'} ({len(poses)} keys; standalone: {out / 'poses_scene.xml'})")
+    print(f"poses: {keys} ({len(poses)} keys; standalone: {standalone})")
     for chain in board.chains:
         sequence = session.chain_sequence(
             chain.name, per_segment=args.steps, duration=args.duration
         )
-        keys = out / f"chain_{chain.name}_keyframes.xml"
-        keys.write_text(
-            keyframes_xml(scene.model, sequence, comment=f"chain {chain.name} of {args.file.name}"),
-            encoding="utf-8",
-        )
-        standalone = write_scene_with_keyframes(
-            scene, sequence, out / f"chain_{chain.name}_scene.xml"
+        keys, standalone = write_keyframe_files(
+            scene,
+            sequence,
+            args.out,
+            f"chain_{chain.name}",
+            comment=f"chain {chain.name} of {args.file.name}",
         )
         print(
             f"chain {chain.name}: {len(sequence)} timed keys over {args.duration:g} s: {keys} "

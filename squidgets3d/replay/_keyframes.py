@@ -164,6 +164,21 @@ def write_scene_with_keyframes(
     return out
 
 
+def write_keyframe_files(
+    scene: Scene, poses: Sequence[Pose], folder: str | os.PathLike[str], stem: str, *, comment: str
+) -> tuple[Path, Path]:
+    """Write `<stem>_keyframes.xml` (`keyframes_xml`: the keys alone, to include or copy)
+    and `<stem>_scene.xml` (`scene_with_keyframes_xml`: the scene with these keys, for
+    MuJoCo's viewer) into `folder`; returns both paths."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    keys = out / f"{stem}_keyframes.xml"
+    keys.write_text(keyframes_xml(scene.model, poses, comment=comment), encoding="utf-8")
+    return keys, write_scene_with_keyframes(
+        scene, poses, out / f"{stem}_scene.xml", comment=comment
+    )
+
+
 def chain_keyframes(
     model: mujoco.MjModel,
     board: Board,

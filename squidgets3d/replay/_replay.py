@@ -27,7 +27,7 @@ from squidgets3d.curves import SquidgetCurve
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import WORKFLOWS, ControllerSample
-from squidgets3d.replay._keyframes import keyframes_xml, write_scene_with_keyframes
+from squidgets3d.replay._keyframes import keyframes_xml, write_keyframe_files
 from vr.recording import Recording, read_recording
 
 log = logging.getLogger(__name__)
@@ -256,12 +256,13 @@ def replay(
             "sheet": None,
         }
         if folder is not None:
-            folder.mkdir(parents=True, exist_ok=True)
-            (folder / entry["keyframes"]).write_text(
-                keyframes_xml(scene.model, sequence, comment=f"chain {chain.name} of {file_name}"),
-                encoding="utf-8",
+            write_keyframe_files(
+                scene,
+                sequence,
+                folder,
+                f"chain_{chain.name}",
+                comment=f"chain {chain.name} of {file_name}",
             )
-            write_scene_with_keyframes(scene, sequence, folder / entry["scene"])
             files += [entry["keyframes"], entry["scene"]]
             if painter is not None:
                 from squidgets3d.replay._pictures import chain_sheet
