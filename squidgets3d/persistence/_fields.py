@@ -8,14 +8,15 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
-from types import MappingProxyType
 from typing import Any
 
-MAX_META_DEPTH = 32
+from squidgets3d import strict_json
+from squidgets3d.strict_json import join, show
+
+MAX_META_DEPTH = strict_json.MAX_DEPTH
 """Deepest nesting of lists and objects allowed in `meta`."""
 
-MAX_INT = 2**63
+MAX_INT = strict_json.MAX_INT
 """Integers (indices, `meta` values) must lie in (-2**63, 2**63)."""
 
 
@@ -26,15 +27,6 @@ class FieldError(Exception):
         super().__init__(message)
         self.path = path
         self.message = message
-
-
-def show(value: Any, limit: int = 60) -> str:
-    """`value` as it would appear in JSON, shortened to about `limit` characters."""
-    try:
-        text = json.dumps(value, ensure_ascii=False, allow_nan=True)
-    except (TypeError, ValueError):
-        text = f"<{type(value).__name__}>"
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def kind_of(value: Any) -> str:
@@ -71,13 +63,6 @@ def obj(value: Any, path: str, required: tuple[str, ...], optional: tuple[str, .
                 join(path, name), f"missing; {path or 'the file'} needs {', '.join(required)}"
             )
     return value
-
-
-def join(path: str, name: str | int) -> str:
-    """The path of a field (`name`) or item (an int) inside `path`."""
-    if isinstance(name, int):
-        return f"{path}[{name}]"
-    return f"{path}.{name}" if path else name
 
 
 def array(value: Any, path: str, what: str = "an array") -> list:
@@ -157,41 +142,17 @@ def meta_value(value: Any, path: str, depth: int = 0) -> Any:
     """A free JSON value, deep-frozen (objects read-only mappings, arrays tuples).
 
     Numbers finite, integers within 64 bits, strings valid Unicode, nesting at most
-    `MAX_META_DEPTH` deep. Used for `meta` both when writing and when reading.
+    `MAX_META_DEPTH` deep. Used for `meta` both when writing and when reading. The checks
+    are `strict_json.freeze`'s; object keys must be strings but, as always in session
+    files, are not checked for lone surrogates.
     """
-    if depth > MAX_META_DEPTH:
-        raise FieldError(path, f"nested deeper than {MAX_META_DEPTH} levels")
-    if value is None or isinstance(value, bool):
-        return value
-    if isinstance(value, int):
-        if not -MAX_INT < value < MAX_INT:
-            raise FieldError(path, f"integer out of the 64-bit range: {show(value)}")
-        return int(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise FieldError(path, f"numbers must be finite, got {show(value)}")
-        return float(value)
-    if isinstance(value, str):
-        return text(value, path) if value else value
-    if isinstance(value, list | tuple):
-        return tuple(meta_value(v, join(path, i), depth + 1) for i, v in enumerate(value))
-    if isinstance(value, Mapping):
-        frozen = {}
-        for key, item in value.items():
-            if not isinstance(key, str):
-                raise FieldError(path, f"object keys must be strings, got {show(key)}")
-            frozen[key] = meta_value(item, join(path, key), depth + 1)
-        return MappingProxyType(frozen)
-    raise FieldError(path, f"expected a JSON value, got a {type(value).__name__}")
+    try:
+        return strict_json.freeze(value, path, join=join, depth=depth, check_keys=False)
+    except strict_json.StrictJSONError as exc:
+        raise FieldError(exc.path, exc.problem) from None
 
 
-def thaw(value: Any) -> Any:
-    """The plain JSON form (dicts and lists) of a value frozen by `meta_value`."""
-    if isinstance(value, tuple):
-        return [thaw(v) for v in value]
-    if isinstance(value, Mapping):
-        return {k: thaw(v) for k, v in value.items()}
-    return value
+thaw = strict_json.thaw
 
 
 def json_text(value: Any) -> str:

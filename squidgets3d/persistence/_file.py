@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from squidgets3d import strict_json
 from squidgets3d.persistence import _fields as F
 from squidgets3d.persistence._atomic import atomic_write_bytes
 from squidgets3d.persistence._decode import VersionTooNew, decode_session
@@ -65,38 +65,11 @@ def _where(exc: F.FieldError) -> str:
     return f"field {exc.path!r}: " if exc.path else ""
 
 
-class _ConstantRefused(Exception):
-    pass
-
-
-class _DuplicateField(Exception):
-    pass
-
-
-def _refuse_constant(token: str) -> Any:
-    raise _ConstantRefused(token)
-
-
-def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    obj = dict(pairs)
-    if len(obj) != len(pairs):
-        seen: set[str] = set()
-        for key, _ in pairs:
-            if key in seen:
-                raise _DuplicateField(key)
-            seen.add(key)
-    return obj
-
-
-def _loads(text: str) -> Any:
-    return json.loads(text, parse_constant=_refuse_constant, object_pairs_hook=_no_duplicates)
-
-
 def _first_line_format(text: str) -> Any:
     """The `format` of the first line when the text is JSON Lines (a recording), else None."""
     try:
-        first = _loads(text.split("\n", 1)[0])
-    except (ValueError, RecursionError, _ConstantRefused, _DuplicateField):
+        first = strict_json.loads(text.split("\n", 1)[0])
+    except strict_json.StrictJSONError:
         return None
     return first.get("format") if isinstance(first, dict) else None
 
@@ -109,16 +82,14 @@ def parse_session_text(text: str, name: str) -> SavedSession:
             f"{FORMAT_NAME!r})"
         )
     try:
-        obj = _loads(text)
-    except _ConstantRefused as exc:
+        obj = strict_json.loads(text)
+    except strict_json.ConstantRefused as exc:
         raise SessionFileError(
-            f"{name}: {exc.args[0]} is not a valid number; session files hold finite numbers only"
+            f"{name}: {exc.token} is not a valid number; session files hold finite numbers only"
         ) from None
-    except _DuplicateField as exc:
-        raise SessionFileError(
-            f"{name}: field {exc.args[0]!r}: given twice in one object"
-        ) from None
-    except json.JSONDecodeError as exc:
+    except strict_json.DuplicateKey as exc:
+        raise SessionFileError(f"{name}: field {exc.key!r}: given twice in one object") from None
+    except strict_json.InvalidJSON as exc:
         if exc.msg == "Extra data":
             fmt = _first_line_format(text)
             if fmt is not None:
@@ -130,9 +101,9 @@ def parse_session_text(text: str, name: str) -> SavedSession:
             f"{name}: not valid JSON (a truncated or damaged file?): {exc.msg} at line "
             f"{exc.lineno} column {exc.colno}"
         ) from None
-    except RecursionError:
+    except strict_json.NestedTooDeep:
         raise SessionFileError(f"{name}: JSON nested too deeply") from None
-    except ValueError as exc:  # e.g. an integer with thousands of digits
+    except strict_json.StrictJSONError as exc:  # e.g. an integer with thousands of digits
         raise SessionFileError(f"{name}: invalid JSON value: {exc}") from None
     try:
         return decode_session(obj)

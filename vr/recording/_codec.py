@@ -11,6 +11,7 @@ from typing import Any, Final
 
 import numpy as np
 
+from squidgets3d import strict_json
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, InputEvent, Pose
 from vr.recording import _fields as F
@@ -165,29 +166,6 @@ def build_event(kind: str, fields: dict[str, Any]) -> InputEvent:
         raise F.FieldError(None, f"invalid {kind} event: {exc}") from exc
 
 
-class _ConstantRefused(Exception):
-    pass
-
-
-class _DuplicateField(Exception):
-    pass
-
-
-def _refuse_constant(token: str) -> Any:
-    raise _ConstantRefused(token)
-
-
-def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    obj = dict(pairs)
-    if len(obj) != len(pairs):
-        seen: set[str] = set()
-        for key, _ in pairs:
-            if key in seen:
-                raise _DuplicateField(key)
-            seen.add(key)
-    return obj
-
-
 class Truncated(Exception):
     """The line is not valid JSON (or not valid UTF-8): maybe a truncated last line."""
 
@@ -205,18 +183,18 @@ def parse_line(raw: bytes) -> dict[str, Any]:
     if not text.strip():
         raise F.FieldError(None, "empty line; every line must be one JSON object")
     try:
-        obj = json.loads(text, parse_constant=_refuse_constant, object_pairs_hook=_no_duplicates)
-    except _ConstantRefused as exc:
+        obj = strict_json.loads(text)
+    except strict_json.ConstantRefused as exc:
         raise F.FieldError(
-            None, f"{exc.args[0]} is not a valid number here; recordings hold finite numbers only"
+            None, f"{exc.token} is not a valid number here; recordings hold finite numbers only"
         ) from None
-    except _DuplicateField as exc:
-        raise F.FieldError(exc.args[0], "given twice in one line") from None
-    except json.JSONDecodeError as exc:
+    except strict_json.DuplicateKey as exc:
+        raise F.FieldError(exc.key, "given twice in one line") from None
+    except strict_json.InvalidJSON as exc:
         raise Truncated(f"invalid JSON: {exc.msg} at column {exc.colno}") from None
-    except RecursionError:
+    except strict_json.NestedTooDeep:
         raise F.FieldError(None, "JSON nested too deeply") from None
-    except ValueError as exc:  # e.g. an integer with thousands of digits
+    except strict_json.StrictJSONError as exc:  # e.g. an integer with thousands of digits
         raise F.FieldError(None, f"invalid JSON value: {exc}") from None
     if not isinstance(obj, dict):
         raise F.FieldError(None, f"expected a JSON object, got {F.show(obj)}")

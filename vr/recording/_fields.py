@@ -12,7 +12,9 @@ import math
 from types import MappingProxyType
 from typing import Any
 
+from squidgets3d import strict_json
 from squidgets3d.events import ACTIONS, ACTIONS_WITH_ARGUMENT, BUTTONS, HANDS
+from squidgets3d.strict_json import show
 
 MAX_TIME = 1.0e6
 """Largest event time [s] since the start of the recording (about 11.6 days)."""
@@ -23,10 +25,10 @@ MAX_ABS_POSITION = 1.0e3
 QUAT_NORM_TOL = 1e-3
 """How far from 1 a recorded quaternion's norm may be (the same tolerance as `Pose`)."""
 
-MAX_META_DEPTH = 32
+MAX_META_DEPTH = strict_json.MAX_DEPTH
 """Deepest nesting of lists and objects allowed in the header's `meta`."""
 
-MAX_META_INT = 2**63
+MAX_META_INT = strict_json.MAX_INT
 """Integers in `meta` must lie in (-2**63, 2**63)."""
 
 
@@ -37,15 +39,6 @@ class FieldError(Exception):
         super().__init__(message)
         self.field = field
         self.message = message
-
-
-def show(value: Any, limit: int = 60) -> str:
-    """`value` as it would appear in JSON, shortened to about `limit` characters."""
-    try:
-        text = json.dumps(value, ensure_ascii=False, allow_nan=True)
-    except (TypeError, ValueError):
-        text = f"<{type(value).__name__}>"
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def is_number(value: Any) -> bool:
@@ -189,46 +182,19 @@ def meta_value(value: Any, where: str, depth: int = 0) -> Any:
     """A free JSON value for the header's `meta`, deep-frozen (objects read-only, lists tuples).
 
     Numbers must be finite and integers within 64 bits; strings valid Unicode; nesting at
-    most `MAX_META_DEPTH` deep. `where` is the path of the value, for messages.
+    most `MAX_META_DEPTH` deep. `where` is the path of the value, for messages. The checks
+    are `strict_json.freeze`'s; objects are dicts or mapping proxies (other mappings are
+    refused), and keys must be valid Unicode too.
     """
-    if depth > MAX_META_DEPTH:
-        raise FieldError("meta", f"nested deeper than {MAX_META_DEPTH} levels at {where}")
-    if value is None or isinstance(value, bool):
-        return value
-    if isinstance(value, int):
-        if not -MAX_META_INT < value < MAX_META_INT:
-            raise FieldError("meta", f"{where}: integer out of the 64-bit range: {show(value)}")
-        return value
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise FieldError("meta", f"{where}: numbers must be finite, got {show(value)}")
-        return value
-    if isinstance(value, str):
-        try:
-            value.encode("utf-8")
-        except UnicodeEncodeError as exc:
-            raise FieldError("meta", f"{where}: string is not valid Unicode") from exc
-        return value
-    if isinstance(value, list | tuple):
-        return tuple(meta_value(v, f"{where}[{i}]", depth + 1) for i, v in enumerate(value))
-    if isinstance(value, dict | MappingProxyType):
-        frozen = {}
-        for key, item in value.items():
-            if not isinstance(key, str):
-                raise FieldError("meta", f"{where}: object keys must be strings, got {show(key)}")
-            try:
-                key.encode("utf-8")
-            except UnicodeEncodeError as exc:
-                raise FieldError("meta", f"{where}: key is not valid Unicode") from exc
-            frozen[key] = meta_value(item, f"{where}.{key}", depth + 1)
-        return MappingProxyType(frozen)
-    raise FieldError("meta", f"{where}: expected a JSON value, got a {type(value).__name__}")
+    try:
+        return strict_json.freeze(value, where, depth=depth, mappings=(dict, MappingProxyType))
+    except strict_json.NestedTooDeep as exc:
+        raise FieldError("meta", f"{exc.problem} at {exc.path}") from None
+    except strict_json.LoneSurrogate as exc:
+        what = "key" if exc.is_key else "string"
+        raise FieldError("meta", f"{exc.path}: {what} is not valid Unicode") from exc.__cause__
+    except strict_json.StrictJSONError as exc:
+        raise FieldError("meta", f"{exc.path}: {exc.problem}") from None
 
 
-def thaw(value: Any) -> Any:
-    """The plain JSON form (dicts and lists) of a value frozen by `meta_value`."""
-    if isinstance(value, tuple):
-        return [thaw(v) for v in value]
-    if hasattr(value, "items"):
-        return {k: thaw(v) for k, v in value.items()}
-    return value
+thaw = strict_json.thaw
