@@ -137,7 +137,8 @@ class _Slices(Sequence[np.ndarray]):
             index += len(self)
         if not 0 <= index < len(self):
             raise IndexError(index)
-        return self._curves[index] - self._origin
+        # Row-major whatever the caller's layout (rounding of later products may depend on it).
+        return np.ascontiguousarray(self._curves[index]) - self._origin
 
 
 def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:

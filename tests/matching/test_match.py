@@ -139,6 +139,18 @@ def test_deterministic_and_sorted() -> None:
     assert [m.index for m in top] == [m.index for m in first[:2]]
 
 
+def test_same_results_whatever_the_curves_layout() -> None:
+    """Column-major arrays, strided views and nested lists give the results of row-major ones."""
+    stroke = part(CURVES[0], CLOSED[0], 0.2, 0.7, 80) + 0.004
+    expected = match_curves(stroke, CURVES, closed=CLOSED, max_energy=math.inf)
+    for layout in (np.asfortranarray, lambda c: c.tolist(), lambda c: c[::-1][::-1]):
+        found = match_curves(
+            stroke, [layout(c) for c in CURVES], closed=CLOSED, max_energy=math.inf
+        )
+        assert [(m.index, m.energy) for m in found] == [(m.index, m.energy) for m in expected]
+        np.testing.assert_array_equal(found[0].transform, expected[0].transform)
+
+
 def test_eye_weighs_depth_error_less() -> None:
     base = part(CURVES[0], False, 0.2, 0.8, 100)
     eye = base.mean(axis=0) + np.array([0.0, 0.0, 1.0])  # looking down -z
