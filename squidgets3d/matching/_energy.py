@@ -19,7 +19,6 @@ import numpy as np
 from squidgets3d.matching._fast import at_arc_length
 from squidgets3d.matching._prepare import CurveView, PreparedStroke
 from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
-from squidgets3d.polyline import closest_points_on_polyline
 
 # Pull of the segments' rigid fits towards no rotation (share of the covariance): rotation the
 # segment's shape does not determine (a straight segment spinning about itself) costs nothing.
@@ -134,10 +133,10 @@ def score_correspondence(
             metric,
         )
     if not np.all(inside):
-        _, _, d_out = closest_points_on_polyline(
-            curve.metric_polyline, stroke.spatial[~inside] @ metric.T
-        )
-        dist[~inside] = d_out
+        # Samples beyond the matched part: distance to the whole curve (as
+        # ``polyline.closest_points_on_polyline`` computes it, distances only).
+        outside = stroke.spatial[~inside] @ metric.T
+        dist[~inside] = np.sqrt(_segment_d2(curve.metric_polyline, outside).min(axis=1))
     terms = {
         "corner": corner_energy,
         "shape": shape_energy,
