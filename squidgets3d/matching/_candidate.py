@@ -108,8 +108,11 @@ def match_curve(
     weights: MatchWeights,
     setup: CurveSetup,
     fit: IcpResult,
-) -> Scored:
-    """The best-scoring correspondence of ``stroke`` with one curve, given ICP's ``fit``."""
+    limit: float = np.inf,
+) -> Scored | None:
+    """The best-scoring correspondence of ``stroke`` with one curve, given ICP's ``fit``;
+    None when it cannot beat ``limit`` (an exact early exit: its corner, shape and spatial
+    terms alone exceed it)."""
     spacing = setup.spacing
     length_p = float(stroke.params[-1])
     length_q = float(curve.params[-1])
@@ -133,6 +136,9 @@ def match_curve(
         tries = [fit.u]
     best: Scored | None = None
     candidates: list[tuple[CurveView, np.ndarray]] = []
+    # The corner DP runs on the views of the best try; on a closed curve two tries make
+    # different views, so both are scored in full to know which is best.
+    try_limit = np.inf if curve.closed and len(tries) > 1 else limit
     for u in tries:
         scored, dp_candidates = _score_arc_map(
             stroke,
@@ -147,10 +153,12 @@ def match_curve(
             margin,
             shape,
             residual,
+            try_limit if best is None else min(try_limit, best.energy),
         )
-        if best is None or scored.energy < best.energy:
+        if not candidates:
+            candidates = dp_candidates
+        if scored is not None and (best is None or scored.energy < best.energy):
             best, candidates = scored, dp_candidates
-    assert best is not None
     if m == 0 or all(b.size == 0 for _, b in candidates):
         return best
     dp_best = None
@@ -196,8 +204,11 @@ def match_curve(
         residual=residual,
         corner_energy=found.corner_energy,
         shape_energy=found.shape_energy,
+        limit=limit if best is None else min(limit, best.energy),
     )
-    return scored if scored.energy < best.energy else best
+    if scored is None:
+        return best
+    return scored if best is None or scored.energy < best.energy else best
 
 
 def _score_arc_map(
@@ -213,7 +224,8 @@ def _score_arc_map(
     margin: float,
     shape: float,
     residual: float,
-) -> tuple[Scored, list[tuple[CurveView, np.ndarray]]]:
+    limit: float,
+) -> tuple[Scored | None, list[tuple[CurveView, np.ndarray]]]:
     """Score the arc-length correspondence fitted to closest-point parameters ``u``; also
     return the views (with their corners) the corner DP should try."""
     length_p = float(stroke.params[-1])
@@ -247,5 +259,6 @@ def _score_arc_map(
         corner_energy=weights.corner
         * (m + _corners_inside(b, anchors[0, 1], anchors[1, 1], margin)),
         shape_energy=shape * (abs(ds - du) + (length_p - ds)),
+        limit=limit,
     )
     return scored, candidates

@@ -91,26 +91,10 @@ def score_correspondence(
     residual: float,
     corner_energy: float,
     shape_energy: float,
-) -> Scored:
-    """The total energy of a correspondence given by ``anchors`` on ``view``."""
-    samples = sample_segments(anchors, stroke.spacing)
-    p = at_arc_length(stroke.points, stroke.params, samples.s)
-    q = at_arc_length(view.points, view.params, samples.u)
-    counts = np.diff(np.append(samples.starts, samples.s.shape[0]))
-    p_mean = np.add.reduceat(p, samples.starts, axis=0) / counts[:, None]
-    q_mean = np.add.reduceat(q, samples.starts, axis=0) / counts[:, None]
-    seg = np.repeat(np.arange(counts.shape[0]), counts)
-    pc = p - p_mean[seg]
-    qc = q - q_mean[seg]
-    cov = np.add.reduceat(qc[:, :, None] * pc[:, None, :], samples.starts, axis=0)
-    rotations = rotations_from_covariances(cov, _ROTATION_PRIOR)
-    angles = rotation_angle(rotations)
-    fitted = np.einsum("nij,nj->ni", rotations[seg], qc) - pc
-    err = fitted @ metric.T
-    mse = np.add.reduceat(np.einsum("ij,ij->i", err, err), samples.starts) / counts
-    seg_len = np.abs(np.diff(anchors[:, 0]))
-    share = seg_len / seg_len.sum() if seg_len.sum() > 0 else np.full(counts.shape, 1 / counts.size)
-
+    limit: float = np.inf,
+) -> Scored | None:
+    """The total energy of a correspondence given by ``anchors`` on ``view``; None when its
+    corner, shape and spatial terms alone exceed ``limit`` (it cannot beat that energy)."""
     # Spatial energy over the fixed stroke samples (the pruning bound averages the same).
     s_k = stroke.spatial_params
     s_lo, s_hi = float(anchors[0, 0]), float(anchors[-1, 0])
@@ -137,10 +121,33 @@ def score_correspondence(
         # ``polyline.closest_points_on_polyline`` computes it, distances only).
         outside = stroke.spatial[~inside] @ metric.T
         dist[~inside] = np.sqrt(_segment_d2(curve.metric_polyline, outside).min(axis=1))
+    spatial = translation * float(dist.mean())
+    if sum([corner_energy, shape_energy, spatial]) > limit:
+        # The rest only adds: this correspondence cannot beat ``limit`` (the total sums the
+        # same terms in the same order, and rounding is monotonic).
+        return None
+    samples = sample_segments(anchors, stroke.spacing)
+    p = at_arc_length(stroke.points, stroke.params, samples.s)
+    q = at_arc_length(view.points, view.params, samples.u)
+    counts = np.diff(np.append(samples.starts, samples.s.shape[0]))
+    p_mean = np.add.reduceat(p, samples.starts, axis=0) / counts[:, None]
+    q_mean = np.add.reduceat(q, samples.starts, axis=0) / counts[:, None]
+    seg = np.repeat(np.arange(counts.shape[0]), counts)
+    pc = p - p_mean[seg]
+    qc = q - q_mean[seg]
+    cov = np.add.reduceat(qc[:, :, None] * pc[:, None, :], samples.starts, axis=0)
+    rotations = rotations_from_covariances(cov, _ROTATION_PRIOR)
+    angles = rotation_angle(rotations)
+    fitted = np.einsum("nij,nj->ni", rotations[seg], qc) - pc
+    err = fitted @ metric.T
+    mse = np.add.reduceat(np.einsum("ij,ij->i", err, err), samples.starts) / counts
+    seg_len = np.abs(np.diff(anchors[:, 0]))
+    share = seg_len / seg_len.sum() if seg_len.sum() > 0 else np.full(counts.shape, 1 / counts.size)
+
     terms = {
         "corner": corner_energy,
         "shape": shape_energy,
-        "spatial": translation * float(dist.mean()),
+        "spatial": spatial,
         "rotation": rotation * float(share @ angles),
         "residual": residual * float(share @ mse),
     }

@@ -273,8 +273,18 @@ def _match_centred(
                     continue
                 examined += 1
                 geometry = geometries[index]
-                result = match_curve(prepared, corners, geometry, metric, weights, setup, fit)
-                if result.energy > checked.max_energy:
+                # The early exit inside is pruning too: brute force scores everything.
+                result = match_curve(
+                    prepared,
+                    corners,
+                    geometry,
+                    metric,
+                    weights,
+                    setup,
+                    fit,
+                    limit if prune else np.inf,
+                )
+                if result is None or result.energy > checked.max_energy:
                     continue
                 scored.append((result.energy, index, result, geometry))
                 if checked.top_k is not None and len(scored) >= checked.top_k:
