@@ -95,6 +95,8 @@ def score_correspondence(
 ) -> Scored | None:
     """The total energy of a correspondence given by ``anchors`` on ``view``; None when its
     corner, shape and spatial terms alone exceed ``limit`` (it cannot beat that energy)."""
+    if sum([corner_energy, shape_energy]) > limit:
+        return None
     # Spatial energy over the fixed stroke samples (the pruning bound averages the same).
     s_k = stroke.spatial_params
     s_lo, s_hi = float(anchors[0, 0]), float(anchors[-1, 0])
