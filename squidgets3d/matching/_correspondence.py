@@ -89,16 +89,18 @@ def match_corners(
     the matched part's ends do not count as left out.
     """
     m, k = a.shape[0], b.shape[0]
-    # Curve corners within the stroke's reach before / after each curve corner.
-    before = np.array(
-        [[np.count_nonzero(b[:j] > b[j] - a[i] + margin) for j in range(k)] for i in range(m)]
-    )
+    # Curve corners within the stroke's reach before / after each curve corner: before[i, j]
+    # counts j' < j with b[j'] > b[j] - a[i] + margin, after[i, j] counts j' > j with
+    # b[j'] < b[j] + (length_p - a[i]) - margin.
     after_reach = length_p - a
-    after = np.array(
-        [
-            [np.count_nonzero(b[j + 1 :] < b[j] + after_reach[i] - margin) for j in range(k)]
-            for i in range(m)
-        ]
+    earlier = np.tri(k, k, -1, dtype=bool).T  # [j', j]: j' < j
+    before = np.count_nonzero(
+        earlier[None] & (b[None, :, None] > (b[None, None, :] - a[:, None, None] + margin)), axis=1
+    )
+    after = np.count_nonzero(
+        earlier.T[None]
+        & (b[None, :, None] < (b[None, None, :] + after_reach[:, None, None] - margin)),
+        axis=1,
     )
     start = corner * (np.arange(m)[:, None] + before) + shape * np.maximum(
         0.0, a[:, None] - b[None, :]
