@@ -19,7 +19,6 @@ model whose lateral wobble was the radial spread of the freehand circles (see ma
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib
 import os
 import re
@@ -46,8 +45,8 @@ from matching_trials.scenes import DIFFICULTIES, Trial, make_trial
 
 import squidgets3d
 from squidgets3d import MatchWeights, match_curves
-from squidgets3d.midair_strokes import MidairStroke, load_midair_strokes, midair_strokes_dir
-from squidgets3d.polyline import polyline_length, resample_by_count
+from squidgets3d.midair_strokes import load_midair_strokes, midair_strokes_dir
+from squidgets3d.polyline import resample_by_count
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
@@ -221,21 +220,6 @@ def latency(cases: list[Case], reference: ModuleType | None = None, repeats: int
     return "\n".join(lines)
 
 
-def line_lateral_wobble(strokes: list[MidairStroke]) -> float:
-    """Median RMS lateral deviation of the real *lines* from their fitted line, as a share of
-    their length: the offset across the line without its depth (z) component, which the
-    calibration measures separately (``NoiseModel.depth_share``)."""
-    shares = []
-    for stroke in strokes:
-        if stroke.shape == "circle":
-            continue
-        rel = stroke.points - stroke.points.mean(axis=0)
-        axis = np.linalg.svd(rel)[2][0]
-        off = rel - np.outer(rel @ axis, axis)
-        shares.append(np.sqrt(np.mean(off[:, 0] ** 2 + off[:, 1] ** 2)) / polyline_length(rel))
-    return float(np.median(shares))
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--trials-per-difficulty", type=int, default=150)
@@ -254,13 +238,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     strokes = load_midair_strokes(midair_strokes_dir(REPO_ROOT))
-    model = calibrate(strokes)
-    if args.lateral_wobble == "lines":
-        # The circles' radial spread (the calibration's lateral wobble) includes the shape
-        # error of freehand circles drawn with nothing to trace; the lines' lateral deviation
-        # is the wobble across a stroke, measured the same way as its depth wobble (from the
-        # fitted line), and it is smaller than the depth wobble, as the study found.
-        model = dataclasses.replace(model, lateral_share=line_lateral_wobble(strokes))
+    # the lines' lateral deviation is the wobble across a stroke, measured like its depth
+    # wobble (from the fitted line); the circles' radial spread also holds their shape error
+    model = calibrate(strokes, lateral_from=args.lateral_wobble)
     print("noise model (calibrated on ../shared/data/midair_strokes_chi17):")
     print(f"  {model.describe()} (lateral wobble from the {args.lateral_wobble})")
     reference = None

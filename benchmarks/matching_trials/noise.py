@@ -2,8 +2,12 @@
 
 Calibration (from the pure mid-air strokes of the shared data):
 - tremor: RMS of the stroke minus its 1 cm Gaussian smoothing;
-- shape wobble: lateral from the circles (radial standard deviation), depth from the lines
-  (RMS distance from the fitted line along W), as shares of the stroke's length;
+- shape wobble, as shares of the stroke's length: depth from the lines (RMS distance from
+  the fitted line along W); lateral from the lines too (RMS distance across the fitted line
+  without its W component), by default, or, with `lateral_from="circles"`, from the circles'
+  radial standard deviation, which also holds the shape error of freehand circles drawn with
+  nothing to trace (the older model: lateral 2.96 % against 1.00 % in depth, the opposite of
+  what the study found; a traced squidget curve is visible, like the lines' guide);
 - size error: stroke length / nominal length for lines, and radius / nominal for circles;
 - hooks: share of strokes whose ends the matcher's hook finder cuts, and the tail lengths;
 - sampling: the time steps between distinct samples, and the share of duplicate samples.
@@ -58,10 +62,16 @@ def _raw_duplicates(stroke: MidairStroke) -> tuple[int, int]:
     return repeats, len(rows)
 
 
-def calibrate(strokes: list[MidairStroke] | None = None) -> NoiseModel:
-    """Measure the noise model on the real strokes (about a second)."""
+def calibrate(
+    strokes: list[MidairStroke] | None = None, *, lateral_from: str = "lines"
+) -> NoiseModel:
+    """Measure the noise model on the real strokes (about a second); `lateral_from` says
+    which strokes the lateral wobble comes from: "lines" (default) or "circles"."""
+    if lateral_from not in ("lines", "circles"):
+        raise ValueError(f"lateral_from: expected 'lines' or 'circles', got {lateral_from!r}")
     strokes = load_midair_strokes() if strokes is None else strokes
-    tremor, lateral, depth, size, hooks, steps, speeds = [], [], [], [], [], [], []
+    tremor, depth, size, hooks, steps, speeds = [], [], [], [], [], []
+    lateral: dict[str, list[float]] = {"lines": [], "circles": []}
     ends = repeats = samples = 0
     for stroke in strokes:
         points = stroke.points
@@ -79,13 +89,15 @@ def calibrate(strokes: list[MidairStroke] | None = None) -> NoiseModel:
             _, _, axes = np.linalg.svd(points - centre)
             radius = np.linalg.norm((points - centre) @ axes[:2].T, axis=1)
             size.append(np.median(radius) / (stroke.size_m / 2))
-            lateral.append(np.std(radius) / length)
+            lateral["circles"].append(np.std(radius) / length)
         else:
             centre = points.mean(axis=0)
             _, _, axes = np.linalg.svd(points - centre)
             rel = points - centre
             off = rel - np.outer(rel @ axes[0], axes[0])
             depth.append(np.sqrt(np.mean(off[:, 2] ** 2)) / length)
+            across = np.sqrt(np.mean(off[:, 0] ** 2 + off[:, 1] ** 2))
+            lateral["lines"].append(across / polyline_length(rel))
             size.append(length / stroke.size_m)
         prepared = prepare_stroke(
             points, smoothing=0.003, min_angle=np.radians(55.0), corner_scale=0.015
@@ -98,7 +110,7 @@ def calibrate(strokes: list[MidairStroke] | None = None) -> NoiseModel:
                 hooks.append(tail)
     return NoiseModel(
         tremor=float(np.median(tremor)),
-        lateral_share=float(np.median(lateral)),
+        lateral_share=float(np.median(lateral[lateral_from])),
         depth_share=float(np.median(depth)),
         depth_offset=0.013,  # median |N(0, 13 mm)| = 9 mm, the study's mid-air depth error
         size_sd=float(np.std(np.log(size))),
