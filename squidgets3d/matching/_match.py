@@ -191,22 +191,7 @@ def _match_centred(
     prepared, corners = _prepare(points, weights)
     count = len(checked.curves)
     if prune:
-        # The spatial energy measures distances to the resampled curve, whose chords lie
-        # within half a sample spacing of the input polyline: that slack joins the bound's.
-        view_spacing = np.maximum(
-            min(prepared.spacing, MAX_CURVE_SPACING), checked.lengths / (MAX_CURVE_SAMPLES - 1)
-        )
-        bounds = energy_lower_bounds(
-            prepared.spatial,
-            checked.arrays,
-            checked.columns,
-            origin,
-            checked.starts,
-            checked.longest + view_spacing,
-            _metric_or_none(metric),
-            weights.translation,
-            checked.max_energy,
-        )
+        bounds = _coarse_bounds(prepared, checked, origin, metric, weights, checked.max_energy)
     else:
         bounds = np.full(count, -np.inf)
     order = np.argsort(bounds, kind="stable")
@@ -334,19 +319,7 @@ def _lower_bounds(
     eye_c = None if checked.eye is None else checked.eye - origin
     metric = depth_metric(eye_c, points.mean(axis=0), weights.depth)
     prepared, corners = _prepare(points, weights)
-    view_spacing = np.maximum(
-        min(prepared.spacing, MAX_CURVE_SPACING), checked.lengths / (MAX_CURVE_SAMPLES - 1)
-    )
-    coarse = energy_lower_bounds(
-        prepared.spatial,
-        checked.arrays,
-        checked.columns,
-        origin,
-        checked.starts,
-        checked.longest + view_spacing,
-        _metric_or_none(metric),
-        weights.translation,
-    )
+    coarse = _coarse_bounds(prepared, checked, origin, metric, weights)
     slices = _Slices(checked.curves, origin)
     geometries = [_geometry(slices[i], bool(checked.closed[i]), metric) for i in range(len(slices))]
     exact = _exact_bounds(
@@ -375,6 +348,33 @@ def _prepare(points: np.ndarray, weights: MatchWeights) -> tuple[PreparedStroke,
         corner_scale=weights.corner_scale,
     )
     return prepared, corners
+
+
+def _coarse_bounds(
+    prepared: PreparedStroke,
+    checked: CheckedInput,
+    origin: np.ndarray,
+    metric: np.ndarray,
+    weights: MatchWeights,
+    limit: float = np.inf,
+) -> np.ndarray:
+    """The coarse lower bound of every curve's energy (`energy_lower_bounds`). The spatial
+    energy measures distances to the resampled curve, whose chords lie within half a sample
+    spacing of the input polyline: that slack joins the bound's."""
+    view_spacing = np.maximum(
+        min(prepared.spacing, MAX_CURVE_SPACING), checked.lengths / (MAX_CURVE_SAMPLES - 1)
+    )
+    return energy_lower_bounds(
+        prepared.spatial,
+        checked.arrays,
+        checked.columns,
+        origin,
+        checked.starts,
+        checked.longest + view_spacing,
+        _metric_or_none(metric),
+        weights.translation,
+        limit,
+    )
 
 
 def _metric_or_none(metric: np.ndarray) -> np.ndarray | None:
