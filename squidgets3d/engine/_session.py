@@ -217,7 +217,8 @@ class Session(BookmarkSteps, DragSteps):
         bookmarks and chain paths on visible canvases."""
         curves = [*base, *board_curves(self.board, self.model)]
         names = [c.name for c in curves]
-        if not curves or len(set(names)) != len(names):
+        # a scene without rig curves is fine when abstraction curves will come (on first use)
+        if (not curves and not self._abstraction) or len(set(names)) != len(names):
             raise InputError(f"curves: need at least one, with unique names; got {names}")
         self._base_curves = list(base)
         self.curves: list[SquidgetCurve] = curves
@@ -442,6 +443,8 @@ class Session(BookmarkSteps, DragSteps):
     def _match(self, points: np.ndarray, preset: str, top_k: int) -> list[CurveMatch]:
         """Best `top_k` matches of points (n, 3) [m] against every curve at the current pose."""
         self._ensure_curves(refresh=False)
+        if not self.curves:  # nothing to select in this scene (no curve is visible)
+            return []
         curves = self.curve_set.world_points_each(self.data)
         return match_curves(
             points,

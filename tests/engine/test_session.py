@@ -9,6 +9,7 @@ each edit can be checked end to end: the curve lands on the stroke, the grips ho
 from __future__ import annotations
 
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -359,3 +360,21 @@ def test_head_and_action_times_never_go_backwards() -> None:
     session.feed(ActionEvent(time=2.0, action="redo"))  # actions may share a time
     with pytest.raises(InputError, match="goes backwards"):
         session.feed(ActionEvent(time=1.5, action="undo"))
+
+
+def test_a_derived_scene_without_rig_curves_selects_its_abstraction_curves() -> None:
+    # the desk lamp loaded as a foreign MJCF file: its derived definition has no rig curve,
+    # so everything selectable comes from the abstraction curves, computed on first use
+    scene = scenes.load_mjcf(Path(scenes.__file__).parent / "desk_lamp" / "desk_lamp.xml")
+    session = Session(scene)
+    session.feed(HeadSample(time=0.0, pose=Pose([2.0, -2.0, 1.5])))
+    assert session.curves and all(c.kind == "abstraction" for c in session.curves)
+    curve = session.curves[0]
+    target = curve.world_points(session.data) + np.array([0.0, 0.0, 0.02])
+    (record,) = session.feed_all(stroke_events(dense(target, 4), 0.1))
+    assert (record.kind, record.curve) == ("one_stroke", curve.name)
+    # the lamp's joints cannot lift its arm's outline straight up: it comes as near as they
+    # allow (RMS 9 mm from the stroke, from 20 mm)
+    assert record.solve is not None and record.solve.fit_error < 0.6 * 0.02
+    with pytest.raises(InputError, match="need at least one"):
+        Session(scene, abstraction=False)  # nothing would ever be selectable
