@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from squidgets3d.matching._rigid import cross, rotation_angle, rotations_from_covariances
+from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
 
 ICP_ITERATIONS = 5
 _POINT_TO_POINT = 1
@@ -40,24 +40,30 @@ class IcpResult(NamedTuple):
 
 
 class _Targets(NamedTuple):
-    """``K`` target polylines padded to one vertex count (the last vertex repeated)."""
+    """``K`` target polylines padded to one vertex count (the last vertex repeated), flattened
+    over the targets for gathers (vertex ``j`` of target ``k`` at ``k M + j``, segment ``j``
+    at ``k (M - 1) + j``)."""
 
-    vertices: np.ndarray  # (K, M, 3)
-    columns: np.ndarray  # (K, 3, M) the vertices transposed
+    columns2: np.ndarray  # (K, 3, M) twice the vertices, transposed
     squared: np.ndarray  # (K, M) their squared norms, infinite for the padding
-    params: np.ndarray  # (K, M)
-    steps: np.ndarray  # (K, M - 1, 3)
-    inverse2: np.ndarray  # (K, M - 1)
-    units: np.ndarray  # (K, M, 3) vertex tangents
-    dparams: np.ndarray  # (K, M - 1)
+    vertices: np.ndarray  # (K M, 3)
+    params: np.ndarray  # (K M,)
+    steps: np.ndarray  # (K (M - 1), 3)
+    inverse2: np.ndarray  # (K (M - 1),)
+    unit_pairs: np.ndarray  # (K M - 1, 2, 3) the vertex tangents at each vertex and the next
+    dparams: np.ndarray  # (K (M - 1),)
     last: np.ndarray  # (K, 1) index of each target's last real segment
+    vertex_rows: np.ndarray  # (K, 1, 1) offsets k M
+    segment_rows: np.ndarray  # (K, 1, 1) offsets k (M - 1)
+    lengths: np.ndarray  # (K, 1) the targets' arc lengths
 
 
 def _targets(polylines: list[tuple[np.ndarray, np.ndarray]]) -> _Targets:
+    count = len(polylines)
     size = max(points.shape[0] for points, _ in polylines)
-    vertices = np.empty((len(polylines), size, 3))
-    params = np.empty((len(polylines), size))
-    last = np.empty((len(polylines), 1), dtype=int)
+    vertices = np.empty((count, size, 3))
+    params = np.empty((count, size))
+    last = np.empty((count, 1), dtype=int)
     for k, (points, u) in enumerate(polylines):
         m = points.shape[0]
         vertices[k, :m], vertices[k, m:] = points, points[-1]
@@ -70,22 +76,28 @@ def _targets(polylines: list[tuple[np.ndarray, np.ndarray]]) -> _Targets:
     ends = np.concatenate([steps[:, :1], vertices[:, 2:] - vertices[:, :-2], steps[:, -1:]], axis=1)
     norm = np.sqrt(np.einsum("kij,kij->ki", ends, ends))
     units = np.divide(ends, norm[..., None], out=np.zeros_like(ends), where=norm[..., None] > 0)
+    units = units.reshape(-1, 3)
     # The padding is never nearest: a matrix product's rounding may depend on where a column
     # sits (vectorised blocks and their tails), so its copies of the last vertex might not tie
     # with it, and a target's results would depend on the batch it is aligned in.
     squared = np.einsum("kij,kij->ki", vertices, vertices)
     for k, (points, _) in enumerate(polylines):
         squared[k, points.shape[0] :] = np.inf
+    rows = np.arange(count)[:, None, None]
+    # Twice the vertices: scaling by 2 is exact, so ``p @ (2 V)`` is ``2 (p @ V)`` bit for bit.
     return _Targets(
-        vertices,
-        np.swapaxes(vertices, 1, 2),
+        np.swapaxes(vertices, 1, 2) * 2.0,
         squared,
-        params,
-        steps,
-        np.divide(1.0, step2, out=np.zeros_like(step2), where=step2 > 0),
-        units,
-        np.diff(params, axis=1),
+        vertices.reshape(-1, 3),
+        params.reshape(-1),
+        steps.reshape(-1, 3),
+        np.divide(1.0, step2, out=np.zeros_like(step2), where=step2 > 0).reshape(-1),
+        np.stack([units[:-1], units[1:]], axis=1),
+        np.diff(params, axis=1).reshape(-1),
         last,
+        rows * size,
+        rows * (size - 1),
+        params[:, -1:],
     )
 
 
@@ -95,37 +107,40 @@ def _unit_clip(x: np.ndarray) -> np.ndarray:
     return np.minimum(x, 1.0, out=x)
 
 
-def _project(points: np.ndarray, t: _Targets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _project(
+    points: np.ndarray, t: _Targets, with_tangents: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Closest points ``(K, n, 3)`` on the two segments at each point's nearest vertex, their
-    parameters ``(K, n)`` and the blended unit tangents there ``(K, n, 3)``."""
-    count, n = points.shape[:2]
-    size = t.vertices.shape[1]
-    d2 = t.squared[:, None, :] - 2.0 * points @ t.columns
-    nearest = np.argmin(d2, axis=2)  # never the padding (its squared norm is infinite)
-    # Both candidate segments at once: the one starting at the vertex ("ahead", first half)
-    # and the one ending at it; gathered by flat index (vertex j of target k at k M + j,
-    # segment j at k (M - 1) + j).
-    rows = np.arange(count)[:, None]
-    both = np.concatenate([np.minimum(nearest, t.last), np.maximum(nearest - 1, 0)], axis=1)
-    vertex = both + rows * size
-    segment = both + rows * (size - 1)
-    rel = np.concatenate([points, points], axis=1) - t.vertices.reshape(-1, 3)[vertex]
-    step = t.steps.reshape(-1, 3)[segment]
-    along = _unit_clip(np.einsum("kij,kij->ki", rel, step) * t.inverse2.reshape(-1)[segment])
+    parameters ``(K, n)`` and (``with_tangents``) the blended unit tangents there
+    ``(K, n, 3)``."""
+    d2 = points @ t.columns2
+    np.subtract(t.squared[:, None, :], d2, out=d2)
+    nearest = np.argmin(d2, axis=2)[:, None, :]  # never the padding (infinite squared norm)
+    # Both candidate segments at once (K, 2, n): the one starting at the vertex ("ahead") and
+    # the one ending at it.
+    both = np.concatenate([np.minimum(nearest, t.last[..., None]), nearest - 1], axis=1)
+    np.maximum(both, 0, out=both)
+    vertex = both + t.vertex_rows
+    segment = both + t.segment_rows
+    rel = points[:, None] - t.vertices[vertex]
+    step = t.steps[segment]
+    along = _unit_clip(np.einsum("kaij,kaij->kai", rel, step) * t.inverse2[segment])
     offset = rel - along[..., None] * step
-    dist2 = np.einsum("kij,kij->ki", offset, offset)
-    use_b = dist2[:, n:] < dist2[:, :n]
-    seg_vertex = np.where(use_b, vertex[:, n:], vertex[:, :n])
-    seg = np.where(use_b, segment[:, n:], segment[:, :n])
-    tp = np.where(use_b, along[:, n:], along[:, :n])
-    closest = points - np.where(use_b[..., None], offset[:, n:], offset[:, :n])
-    units = t.units.reshape(-1, 3)
-    tangent = (1.0 - tp)[..., None] * units[seg_vertex] + tp[..., None] * units[seg_vertex + 1]
-    norm = np.sqrt(np.einsum("kij,kij->ki", tangent, tangent))
-    tangent = np.divide(
-        tangent, norm[..., None], out=np.zeros_like(tangent), where=norm[..., None] > 0
-    )
-    return closest, t.params.reshape(-1)[seg_vertex] + tp * t.dparams.reshape(-1)[seg], tangent
+    dist2 = np.einsum("kaij,kaij->kai", offset, offset)
+    use_b = dist2[:, 1] < dist2[:, 0]
+    seg_vertex = np.where(use_b, vertex[:, 1], vertex[:, 0])
+    seg = np.where(use_b, segment[:, 1], segment[:, 0])
+    tp = np.where(use_b, along[:, 1], along[:, 0])
+    closest = points - np.where(use_b[..., None], offset[:, 1], offset[:, 0])
+    u = t.params[seg_vertex] + tp * t.dparams[seg]
+    if not with_tangents:
+        return closest, u, None
+    pair = t.unit_pairs[seg_vertex]
+    tangent = (1.0 - tp)[..., None] * pair[:, :, 0] + tp[..., None] * pair[:, :, 1]
+    norm = np.sqrt(np.einsum("kij,kij->ki", tangent, tangent))[..., None]
+    if norm.all():
+        return closest, u, np.divide(tangent, norm, out=tangent)
+    return closest, u, np.divide(tangent, norm, out=np.zeros_like(tangent), where=norm > 0)
 
 
 def _kabsch(
@@ -140,11 +155,25 @@ def _kabsch(
     return rotation, ct - np.einsum("kij,kj->ki", rotation, cs)
 
 
+# Flat positions in a (6, 6) matrix of the cross-product matrix [v]_x in the upper right
+# block (entries -v2, v1, -v0, v2, -v1, v0 at (0,1), (0,2), (1,2), (1,0), (2,0), (2,1)) and
+# of its negative in the lower left block.
+_SKEW_ORDER = [2, 1, 0, 2, 1, 0]
+_SKEW_SIGN = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
+_SKEW_SIGN.flags.writeable = False
+_SKEW3 = [1, 2, 5, 3, 6, 7]
+_UPPER_RIGHT = [4, 5, 11, 9, 15, 16]
+_LOWER_LEFT = [19, 20, 26, 24, 30, 31]
+_ROTATION_BLOCK = [0, 1, 2, 6, 7, 8, 12, 13, 14]
+_SHIFT_BLOCK = [21, 22, 23, 27, 28, 29, 33, 34, 35]
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
-    out = np.zeros((*v.shape, 3))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
-    return out
+    """Cross-product matrices ``(K, 3, 3)`` of ``v (K, 3)`` (negation and multiplying by 1
+    are exact: the same entries as assigning them one by one)."""
+    out = np.zeros((v.shape[0], 9))
+    out[:, _SKEW3] = v[:, _SKEW_ORDER] * _SKEW_SIGN
+    return out.reshape(-1, 3, 3)
 
 
 def _point_to_line_step(
@@ -155,36 +184,49 @@ def _point_to_line_step(
 
     A point ``x`` (about the centroid) with tangent ``t`` has the Jacobian ``J = [-[x]_x, I]``
     and the projection ``N = I - t t^T`` across the tangent, so it adds
-    ``J^T N J = J^T J - g g^T`` with ``g = [x × t, t]`` to the normal equations and
-    ``[x × d, d]`` to the gradient, ``d`` its offset across the tangent.
+    ``J^T J - g g^T`` with ``g = [x × t, t]`` to the normal equations and ``[x × d, d]`` to
+    the gradient, ``d`` its offset across the tangent.
     """
-    centre = moved.mean(axis=1)
+    count, n = moved.shape[:2]
+    centre = moved.sum(axis=1) / n  # ``mean``'s arithmetic
     x = moved - centre[:, None]
     offset = moved - closest
-    across = offset - tangent * np.einsum("kij,kij->ki", offset, tangent)[..., None]
+    # g = [x × t, t] and h = [x × d, d] side by side: (K, n, 2, 6).
+    gh = np.empty((count, n, 2, 6))
+    pair = gh[..., 3:]
+    pair[:, :, 0] = tangent
+    np.subtract(
+        offset, tangent * np.einsum("kij,kij->ki", offset, tangent)[..., None], out=pair[:, :, 1]
+    )
+    xs = x[:, :, None]
+    gh[..., 0] = xs[..., 1] * pair[..., 2] - xs[..., 2] * pair[..., 1]
+    gh[..., 1] = xs[..., 2] * pair[..., 0] - xs[..., 0] * pair[..., 2]
+    gh[..., 2] = xs[..., 0] * pair[..., 1] - xs[..., 1] * pair[..., 0]
+    g = gh[:, :, 0]
     wsum = weights.sum(axis=1)
     first = np.einsum("kn,kni->ki", weights, x)
     second = np.einsum("kn,kni,knj->kij", weights, x, x)
-    hessian = np.zeros((moved.shape[0], 6, 6))
-    hessian[:, :3, :3] = np.trace(second, axis1=1, axis2=2)[:, None, None] * _EYE3 - second
-    hessian[:, :3, 3:] = _skew(first)
-    hessian[:, 3:, :3] = -hessian[:, :3, 3:]
-    hessian[:, 3:, 3:] = wsum[:, None, None] * _EYE3
-    g = np.concatenate([cross(x, tangent), tangent], axis=2)
+    hessian = np.zeros((count, 36))
+    hessian[:, _ROTATION_BLOCK] = (
+        np.trace(second, axis1=1, axis2=2)[:, None, None] * _EYE3 - second
+    ).reshape(count, 9)
+    skew = first[:, _SKEW_ORDER] * _SKEW_SIGN
+    hessian[:, _UPPER_RIGHT] = skew
+    hessian[:, _LOWER_LEFT] = -skew
+    hessian[:, _SHIFT_BLOCK] = (wsum[:, None, None] * _EYE3).reshape(count, 9)
+    hessian = hessian.reshape(count, 6, 6)
     hessian -= np.einsum("kn,kni,knj->kij", weights, g, g)
-    gradient = np.concatenate(
-        [
-            np.einsum("kn,kni->ki", weights, cross(x, across)),
-            np.einsum("kn,kni->ki", weights, across),
-        ],
-        axis=1,
-    )
+    gradient = np.einsum("kn,kni->ki", weights, gh[:, :, 1])
     damping = _DAMPING * np.trace(hessian, axis1=1, axis2=2) / 6.0 + 1e-300
     hessian += damping[:, None, None] * _EYE6
-    step = -np.linalg.solve(hessian, gradient[..., None])[..., 0] * _OVER_RELAXATION
+    step = np.linalg.solve(hessian, gradient[..., None])[..., 0]
+    step *= -_OVER_RELAXATION
     w, shift = step[:, :3], step[:, 3:]
     angle = np.sqrt(np.einsum("ki,ki->k", w, w))
-    axis = np.divide(w, angle[:, None], out=np.zeros_like(w), where=angle[:, None] > 0)
+    if angle.all():
+        axis = w / angle[:, None]
+    else:
+        axis = np.divide(w, angle[:, None], out=np.zeros_like(w), where=angle[:, None] > 0)
     k = _skew(axis)
     rotation = (
         _EYE3 + np.sin(angle)[:, None, None] * k + (1.0 - np.cos(angle))[:, None, None] * (k @ k)
@@ -216,23 +258,23 @@ def icp_many(
     """
     t = _targets(targets)
     count = len(targets)
-    lengths = t.params[:, -1:]
+    lengths = t.lengths
     spacing = np.array(spacings)[:, None]
     ends = np.array(open_ends, dtype=bool)
     moved = np.broadcast_to(source, (count, *source.shape)).copy()
-    closest, u_start, tangent = _project(moved, t)
+    closest, u_start, tangent = _project(moved, t, _POINT_TO_POINT == 0)
     rms_start = np.sqrt(np.mean(np.sum((moved - closest) ** 2, axis=2), axis=1))
     u = u_start
     for iteration in range(iterations):
         if iteration:
-            closest, u, tangent = _project(moved, t)
+            closest, u, tangent = _project(moved, t, iteration >= _POINT_TO_POINT)
         weights = _end_weights(u, lengths, spacing, ends)
         if iteration < _POINT_TO_POINT:
             rotation, shift = _kabsch(moved, closest, weights)
         else:
             rotation, shift = _point_to_line_step(moved, closest, tangent, weights)
         moved = np.einsum("kij,knj->kni", rotation, moved) + shift[:, None]
-    closest, u, _ = _project(moved, t)
+    closest, u, _ = _project(moved, t, False)
     rms = np.sqrt(np.mean(np.sum((moved - closest) ** 2, axis=2), axis=1))
     rotation, _ = _kabsch(np.broadcast_to(source, moved.shape), moved, np.ones(u.shape))
     angles = rotation_angle(rotation)
