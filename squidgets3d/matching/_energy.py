@@ -11,7 +11,6 @@ proximity, the paper's most reliable cue in scenes with many curves.
 
 from __future__ import annotations
 
-import itertools
 from typing import NamedTuple
 
 import numpy as np
@@ -64,19 +63,33 @@ class Samples(NamedTuple):
 
 
 def sample_segments(anchors: np.ndarray, spacing: float) -> Samples:
-    """Evenly sample each anchor-to-anchor segment, the denser side setting the count."""
-    s_parts: list[np.ndarray] = []
-    u_parts: list[np.ndarray] = []
-    starts: list[int] = []
-    total = 0
-    for (s0, u0), (s1, u1) in itertools.pairwise(anchors):
-        longest = max(abs(s1 - s0), abs(u1 - u0))
-        count = max(3, int(np.ceil(longest / spacing - 1e-6)) + 1)
-        starts.append(total)
-        s_parts.append(np.linspace(s0, s1, count))
-        u_parts.append(np.linspace(u0, u1, count))
-        total += count
-    return Samples(np.concatenate(s_parts), np.concatenate(u_parts), np.array(starts))
+    """Evenly sample each anchor-to-anchor segment, the denser side setting the count.
+
+    All segments at once, with ``np.linspace``'s arithmetic (``start + i * (delta / div)``,
+    the end exactly ``stop``; ``start + (i / div) * delta`` where the step underflows), so
+    the samples are bit for bit those of one ``linspace`` per segment.
+    """
+    start = anchors[:-1].T  # (2, S): stroke and view
+    delta = anchors[1:].T - start
+    longest = np.maximum(np.abs(delta[0]), np.abs(delta[1]))
+    counts = np.maximum(np.ceil(longest / spacing - 1e-6).astype(int) + 1, 3)
+    ends = np.cumsum(counts)
+    starts = ends - counts
+    segment = np.repeat(np.arange(counts.shape[0]), counts)
+    index = (np.arange(int(ends[-1])) - starts[segment]).astype(float)
+    div = (counts - 1).astype(float)
+    step = delta / div
+    if np.any(step == 0.0):
+        y = np.where(
+            step[:, segment] == 0.0,
+            (index / div[segment]) * delta[:, segment],
+            index * step[:, segment],
+        )
+    else:
+        y = index * step[:, segment]
+    y += start[:, segment]
+    y[:, ends - 1] = anchors[1:].T
+    return Samples(y[0], y[1], starts)
 
 
 def score_correspondence(
