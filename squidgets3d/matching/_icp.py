@@ -189,23 +189,30 @@ def _point_to_line_step(
     """
     count, n = moved.shape[:2]
     centre = moved.sum(axis=1) / n  # ``mean``'s arithmetic
-    x = moved - centre[:, None]
     offset = moved - closest
-    # g = [x × t, t] and h = [x × d, d] side by side: (K, n, 2, 6).
-    gh = np.empty((count, n, 2, 6))
-    pair = gh[..., 3:]
-    pair[:, :, 0] = tangent
+    # Side by side (K, n, 15): x, g = [x × t, t] and h = [x × d, d]; one weighted sum gives
+    # the first moments of x and the gradient, one weighted outer product the second moments
+    # of x and g (each entry the same sum over the points as on its own).
+    z = np.empty((count, n, 15))
+    x = z[..., :3]
+    np.subtract(moved, centre[:, None], out=x)
+    z[..., 6:9] = tangent
     np.subtract(
-        offset, tangent * np.einsum("kij,kij->ki", offset, tangent)[..., None], out=pair[:, :, 1]
+        offset, tangent * np.einsum("kij,kij->ki", offset, tangent)[..., None], out=z[..., 12:]
     )
+    # Views (K, n, 2, 6) of [x × t, t] and [x × d, d] (splitting the last axis is a view).
+    gh = z[..., 3:].reshape(count, n, 2, 6)
+    pair = gh[..., 3:]
     xs = x[:, :, None]
     gh[..., 0] = xs[..., 1] * pair[..., 2] - xs[..., 2] * pair[..., 1]
     gh[..., 1] = xs[..., 2] * pair[..., 0] - xs[..., 0] * pair[..., 2]
     gh[..., 2] = xs[..., 0] * pair[..., 1] - xs[..., 1] * pair[..., 0]
-    g = gh[:, :, 0]
     wsum = weights.sum(axis=1)
-    first = np.einsum("kn,kni->ki", weights, x)
-    second = np.einsum("kn,kni,knj->kij", weights, x, x)
+    sums = np.einsum("kn,kni->ki", weights, z)
+    first = sums[:, :3]
+    gradient = sums[:, 9:]
+    moments = np.einsum("kn,kni,knj->kij", weights, z[..., :9], z[..., :9])
+    second = moments[:, :3, :3]
     hessian = np.zeros((count, 36))
     hessian[:, _ROTATION_BLOCK] = (
         np.trace(second, axis1=1, axis2=2)[:, None, None] * _EYE3 - second
@@ -215,8 +222,7 @@ def _point_to_line_step(
     hessian[:, _LOWER_LEFT] = -skew
     hessian[:, _SHIFT_BLOCK] = (wsum[:, None, None] * _EYE3).reshape(count, 9)
     hessian = hessian.reshape(count, 6, 6)
-    hessian -= np.einsum("kn,kni,knj->kij", weights, g, g)
-    gradient = np.einsum("kn,kni->ki", weights, gh[:, :, 1])
+    hessian -= moments[:, 3:, 3:]
     damping = _DAMPING * np.trace(hessian, axis1=1, axis2=2) / 6.0 + 1e-300
     hessian += damping[:, None, None] * _EYE6
     step = np.linalg.solve(hessian, gradient[..., None])[..., 0]
