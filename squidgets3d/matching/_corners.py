@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from scipy.ndimage import maximum_filter1d
 
 from squidgets3d.matching._rigid import cross
 
@@ -57,12 +58,13 @@ def _turning(points: np.ndarray, k: int) -> np.ndarray:
 
 def _sharp_peaks(
     points: np.ndarray, params: np.ndarray, spacing: float, min_angle: float, corner_scale: float
-) -> tuple[np.ndarray, np.ndarray, int]:
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
     """Samples where the polyline turns sharply by ``min_angle`` or more (local maxima):
-    ``(indices, angles, k)``, ``k`` the measurement scale in samples."""
+    ``(indices, angles, k, turn)``, ``k`` the measurement scale in samples and ``turn`` the
+    turning angle at every sample at that scale (empty when there is no scale)."""
     n = points.shape[0]
     length = float(params[-1])
-    none = (np.zeros(0, dtype=int), np.zeros(0), 0)
+    none = (np.zeros(0, dtype=int), np.zeros(0), 0, np.zeros(0))
     if n < 9 or length <= 0.0 or spacing <= 0.0:
         return none
     scale = max(corner_scale, _RELATIVE_SCALE * length)
@@ -72,17 +74,15 @@ def _sharp_peaks(
     full = _turning(points, k)
     strong = full >= min_angle
     if not np.any(strong):
-        return none
+        return (*none[:3], full)
     half = _turning(points, k // 2)
-    # Local maxima of the turn within +-k samples.
-    padded = np.pad(full, k, constant_values=-1.0)
-    peak = full >= np.lib.stride_tricks.sliding_window_view(padded, 2 * k + 1).max(axis=1)
+    # Local maxima of the turn within +-k samples (the window's maximum, -1 beyond the ends).
+    peak = full >= maximum_filter1d(full, 2 * k + 1, mode="constant", cval=-1.0)
     # Sharp: the half-scale turn near the peak (it may peak a sample off) keeps most of it.
     h = k // 2
-    hpad = np.pad(half, h, constant_values=0.0)
-    sharp = np.lib.stride_tricks.sliding_window_view(hpad, 2 * h + 1).max(axis=1)
+    sharp = maximum_filter1d(half, 2 * h + 1, mode="constant", cval=0.0)
     candidates = np.flatnonzero(strong & peak & (sharp >= _SHARPNESS * full))
-    return candidates, full[candidates], k
+    return candidates, full[candidates], k, full
 
 
 def find_hooks(
@@ -101,7 +101,7 @@ def find_hooks(
     hook tails are 1.5-4 cm, and the two longer ones, 6-7 cm, turn back by 135 degrees.)
     """
     length = float(params[-1])
-    indices, angles, _ = _sharp_peaks(points, params, spacing, min_angle, corner_scale)
+    indices, angles, _, _ = _sharp_peaks(points, params, spacing, min_angle, corner_scale)
     start, end = 0.0, length
     if indices.size:
         at = params[indices]
@@ -133,7 +133,7 @@ def detect_corners(
         corner_scale: [m] least scale of the turn measurement.
     """
     length = float(params[-1])
-    candidates, angles, k = _sharp_peaks(points, params, spacing, min_angle, corner_scale)
+    candidates, angles, k, full = _sharp_peaks(points, params, spacing, min_angle, corner_scale)
     if candidates.size == 0:
         return Corners(np.zeros(0, dtype=int), np.zeros(0), np.zeros(0))
     margin = max(k * spacing, _END_SHARE * length)
@@ -148,7 +148,6 @@ def detect_corners(
         if len(kept) == MAX_CORNERS:
             break
     indices = np.array(sorted(kept), dtype=int)
-    full = _turning(points, k)
     return Corners(indices, params[indices] + spacing * _tent_offsets(full, indices), full[indices])
 
 
