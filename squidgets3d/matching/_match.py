@@ -29,11 +29,7 @@ from squidgets3d.matching._result import CurveMatch, EnergyTerms
 from squidgets3d.matching._rigid import homogeneous, kabsch
 from squidgets3d.matching._validate import CheckedInput, check_inputs
 from squidgets3d.matching._weights import MatchWeights
-from squidgets3d.polyline import (
-    arc_length_params,
-    close_polyline,
-    drop_duplicate_points,
-)
+from squidgets3d.polyline import close_polyline, drop_duplicate_points
 
 _log = logging.getLogger(__name__)
 
@@ -158,9 +154,9 @@ def _match_centred(
 ) -> list[CurveMatch]:
     """:func:`match_curves` on input relative to ``origin`` (``checked.columns`` is not: the
     curves that matter are moved as needed)."""
-    points = drop_duplicate_points(checked.stroke)
+    points = _drop_repeats(checked.stroke)
     metric = depth_metric(checked.eye, points.mean(axis=0), weights.depth)
-    input_params = arc_length_params(points)
+    input_params = arc_params(points)
     if points.shape[0] == 1 or input_params[-1] < weights.click_radius:
         click = points.mean(axis=0)
         bounds = (
@@ -375,6 +371,17 @@ def _coarse_bounds(
         weights.translation,
         limit,
     )
+
+
+def _drop_repeats(points: np.ndarray) -> np.ndarray:
+    """``polyline.drop_duplicate_points`` of a checked stroke (same arithmetic)."""
+    if points.shape[0] == 1:
+        return points.copy()
+    steps = points[1:] - points[:-1]
+    keep = np.empty(points.shape[0], dtype=bool)
+    keep[0] = True
+    np.greater(np.sqrt(np.add.reduce(steps * steps, axis=1)), 0.0, out=keep[1:])
+    return points[keep]
 
 
 def _metric_or_none(metric: np.ndarray) -> np.ndarray | None:

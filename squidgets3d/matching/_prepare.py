@@ -7,8 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from squidgets3d.matching._corners import find_hooks
-from squidgets3d.matching._fast import at_arc_length
-from squidgets3d.polyline import arc_length_params
+from squidgets3d.matching._fast import arc_params, at_arc_length
 
 # Samples of the prepared stroke, and the most samples of a prepared curve.
 STROKE_SAMPLES = 96
@@ -16,6 +15,9 @@ MAX_CURVE_SAMPLES = 400
 MAX_CURVE_SPACING = 0.005
 # Stroke samples over which the spatial energy (and its pruning bound) is averaged.
 SPATIAL_SAMPLES = 24
+# Indices of the spatial samples among the prepared samples (evenly spread, both ends).
+_SPATIAL_PICK = np.linspace(0.0, STROKE_SAMPLES - 1, SPATIAL_SAMPLES).round().astype(int)
+_SPATIAL_PICK.flags.writeable = False
 
 
 class PreparedStroke(NamedTuple):
@@ -94,7 +96,7 @@ def prepare_stroke(
     points: np.ndarray, *, smoothing: float, min_angle: float, corner_scale: float
 ) -> PreparedStroke:
     """Resample the (de-duplicated) stroke evenly, smooth it and cut off its end hooks."""
-    input_params = arc_length_params(points)
+    input_params = arc_params(points)
     length = float(input_params[-1])
     smooth, params, grid, spacing = _even_smooth(points, input_params, 0.0, length, smoothing)
     start, end = find_hooks(smooth, params, spacing, min_angle=min_angle, corner_scale=corner_scale)
@@ -102,7 +104,7 @@ def prepare_stroke(
         # Back to input arc length (smoothing changes lengths a little), then redo.
         a, b = np.interp([start, end], params, grid)
         smooth, params, grid, spacing = _even_smooth(points, input_params, a, b, smoothing)
-    pick = np.linspace(0.0, STROKE_SAMPLES - 1, SPATIAL_SAMPLES).round().astype(int)
+    pick = _SPATIAL_PICK
     return PreparedStroke(
         points=smooth,
         params=params,

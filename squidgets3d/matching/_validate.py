@@ -12,6 +12,8 @@ import numpy.typing as npt
 from squidgets3d.errors import MatchInputError
 from squidgets3d.matching._weights import MatchWeights
 
+_BOOL_TYPES = {bool, np.bool_}
+
 
 class CheckedInput(NamedTuple):
     """Validated input: ``stroke (n, 3)``, ``curves`` list of ``(m_i, 3)`` (also kept as
@@ -85,7 +87,7 @@ def check_inputs(
         bad = [i for i, a in enumerate(arrays) if not np.all(np.isfinite(a))]
         if bad:
             raise MatchInputError(f"curves[{bad[0]}]: contains NaN or infinite values")
-    diffs = np.diff(columns, axis=1)
+    diffs = columns[:, 1:] - columns[:, :-1]  # ``np.diff``
     diffs *= diffs
     steps = diffs[0] + diffs[1]
     steps += diffs[2]
@@ -106,7 +108,7 @@ def check_inputs(
             raise MatchInputError(
                 f"closed: expected one bool per curve ({count}), got {len(values)}"
             )
-        if not all(isinstance(v, bool | np.bool_) for v in values):
+        if not set(map(type, values)) <= _BOOL_TYPES:  # bool and np.bool_ have no subclasses
             raise MatchInputError("closed: expected bools (True/False)")
         flags = np.array(values, dtype=bool)
     if not isinstance(weights, MatchWeights):
