@@ -32,7 +32,9 @@ class CornerMatch(NamedTuple):
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    norm = np.linalg.norm(v, axis=-1, keepdims=True)
+    norm = np.sqrt(np.add.reduce(v * v, axis=-1, keepdims=True))  # ``np.linalg.norm``
+    if norm.all():
+        return v / norm
     return np.divide(v, norm, out=np.zeros_like(v), where=norm > 0)
 
 

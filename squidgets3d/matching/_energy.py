@@ -213,12 +213,11 @@ def _segment_d2(points: np.ndarray, probes: np.ndarray) -> np.ndarray:
     ab = points[1:] - a
     len2 = np.einsum("ij,ij->i", ab, ab)
     rel = probes[:, None, :] - a[None, :, :]
-    t = np.divide(
-        np.einsum("kij,ij->ki", rel, ab),
-        len2,
-        out=np.zeros((probes.shape[0], a.shape[0])),
-        where=len2 > 0,
-    )
+    along = np.einsum("kij,ij->ki", rel, ab)
+    if len2.all():  # no zero-length segment (the usual case): a plain division
+        t = np.divide(along, len2, out=along)
+    else:
+        t = np.divide(along, len2, out=np.zeros_like(along), where=len2 > 0)
     np.maximum(t, 0.0, out=t)
     np.minimum(t, 1.0, out=t)
     diff = rel - t[:, :, None] * ab[None, :, :]
