@@ -16,7 +16,7 @@ import numpy as np
 
 from squidgets3d.matching._arcmap import ArcMap, fit_arc_map, unwrap_closed
 from squidgets3d.matching._corners import Corners, detect_corners
-from squidgets3d.matching._correspondence import corner_costs, match_corners
+from squidgets3d.matching._correspondence import corner_costs_many, match_corners
 from squidgets3d.matching._energy import CurveGeometry, Scored, score_correspondence
 from squidgets3d.matching._icp import IcpResult
 from squidgets3d.matching._prepare import (
@@ -162,20 +162,17 @@ def match_curve(
     if m == 0 or all(b.size == 0 for _, b in candidates):
         return best
     dp_best = None
-    for view, b in candidates:
-        if b.size == 0:
-            continue
-        costs = corner_costs(
-            stroke.points,
-            stroke.params,
-            stroke_corners.params,
-            view.points,
-            view.params,
-            b,
-            metric,
-            weights.translation,
-            weights.rotation,
-        )
+    with_corners = [(view, b) for view, b in candidates if b.size]
+    all_costs = corner_costs_many(
+        stroke.points,
+        stroke.params,
+        stroke_corners.params,
+        [(view.points, view.params, b) for view, b in with_corners],
+        metric,
+        weights.translation,
+        weights.rotation,
+    )
+    for (view, b), costs in zip(with_corners, all_costs, strict=True):
         found = match_corners(
             stroke_corners.params,
             b,

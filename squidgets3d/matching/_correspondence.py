@@ -50,28 +50,64 @@ def corner_costs(
     rotation: float,
 ) -> np.ndarray:
     """``M(i, j)``: ``(m, k)`` energies of matching stroke corner ``i`` to curve corner ``j``."""
+    return corner_costs_many(
+        stroke_points,
+        stroke_params,
+        a,
+        [(view_points, view_params, b)],
+        metric,
+        translation,
+        rotation,
+    )[0]
+
+
+def corner_costs_many(
+    stroke_points: np.ndarray,
+    stroke_params: np.ndarray,
+    a: np.ndarray,
+    views: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    metric: np.ndarray,
+    translation: float,
+    rotation: float,
+) -> list[np.ndarray]:
+    """:func:`corner_costs` for several views ``(points, params, b)`` of a curve at once (the
+    stroke's corner frames computed once, the frames' rotations in one batch; each entry as
+    computed on its own)."""
     length_p = float(stroke_params[-1])
     ends = np.concatenate([[0.0], a, [length_p]])
     back = a - ends[:-2]
     ahead = ends[2:] - a
     p_at = at_arc_length(stroke_points, stroke_params, np.concatenate([a, a - back, a + ahead]))
-    m, k = a.shape[0], b.shape[0]
+    m = a.shape[0]
     po, pb, pf = p_at[:m], p_at[m : 2 * m], p_at[2 * m :]
-    # Curve frame points at the same arc-length offsets from each curve corner.
-    qb_at = b[None, :] - back[:, None]
-    qf_at = b[None, :] + ahead[:, None]
-    q_at = at_arc_length(
-        view_points, view_params, np.concatenate([b, qb_at.ravel(), qf_at.ravel()])
-    )
-    qo = q_at[:k]
-    qb = q_at[k : k + m * k].reshape(m, k, 3)
-    qf = q_at[k + m * k :].reshape(m, k, 3)
     u_b, u_f = _unit(pb - po)[:, None, :], _unit(pf - po)[:, None, :]
-    v_b, v_f = _unit(qb - qo[None]), _unit(qf - qo[None])
-    cov = u_b[..., :, None] * v_b[..., None, :] + u_f[..., :, None] * v_f[..., None, :]
-    angles = rotation_angle(rotations_from_covariances(cov))
-    offsets = (po[:, None, :] - qo[None, :, :]) @ metric.T
-    return translation * np.linalg.norm(offsets, axis=-1) + rotation * angles
+    covs = []
+    origins = []
+    for view_points, view_params, b in views:
+        k = b.shape[0]
+        # Curve frame points at the same arc-length offsets from each curve corner.
+        qb_at = b[None, :] - back[:, None]
+        qf_at = b[None, :] + ahead[:, None]
+        q_at = at_arc_length(
+            view_points, view_params, np.concatenate([b, qb_at.ravel(), qf_at.ravel()])
+        )
+        qo = q_at[:k]
+        qb = q_at[k : k + m * k].reshape(m, k, 3)
+        qf = q_at[k + m * k :].reshape(m, k, 3)
+        v_b, v_f = _unit(qb - qo[None]), _unit(qf - qo[None])
+        covs.append(u_b[..., :, None] * v_b[..., None, :] + u_f[..., :, None] * v_f[..., None, :])
+        origins.append(qo)
+    angles = rotation_angle(rotations_from_covariances(np.concatenate(covs, axis=1)))
+    costs = []
+    start = 0
+    for qo in origins:
+        stop = start + qo.shape[0]
+        offsets = (po[:, None, :] - qo[None, :, :]) @ metric.T
+        costs.append(
+            translation * np.linalg.norm(offsets, axis=-1) + rotation * angles[:, start:stop]
+        )
+        start = stop
+    return costs
 
 
 def match_corners(
