@@ -212,10 +212,13 @@ class Session(BookmarkSteps, DragSteps):
         mujoco.mj_kinematics(self.model, self.data)
 
     # ----------------------------------------------------------------- curves
-    def _set_curves(self, base: Sequence[SquidgetCurve]) -> None:
+    def _set_curves(
+        self, base: Sequence[SquidgetCurve], board: Sequence[SquidgetCurve] | None = None
+    ) -> None:
         """Selectable curves: `base` (abstraction and rig curves), then the board's
-        bookmarks and chain paths on visible canvases."""
-        curves = [*base, *board_curves(self.board, self.model)]
+        bookmarks and chain paths on visible canvases (`board`, when already made)."""
+        board = board_curves(self.board, self.model) if board is None else board
+        curves = [*base, *board]
         names = [c.name for c in curves]
         # a scene without rig curves is fine when abstraction curves will come (on first use)
         if (not curves and not self._abstraction) or len(set(names)) != len(names):
@@ -258,14 +261,13 @@ class Session(BookmarkSteps, DragSteps):
         old = self.curves
         sel = self._selection
         kept = old[sel.index] if sel is not None else None
-        if kept is not None and board_item(kept.name) is not None:
-            if kept.name not in {c.name for c in board_curves(self.board, self.model)}:
-                self._selection, sel, kept = None, None, None
-        if kept is not None and kept.name not in {c.name for c in base} | {
-            c.name for c in board_curves(self.board, self.model)
-        }:
+        board = board_curves(self.board, self.model)
+        on_board = {c.name for c in board}
+        if kept is not None and board_item(kept.name) is not None and kept.name not in on_board:
+            self._selection, sel, kept = None, None, None
+        if kept is not None and kept.name not in {c.name for c in base} | on_board:
             base = [*base, kept]
-        self._set_curves(base)
+        self._set_curves(base, board)
         if sel is not None and kept is not None:
             names = {c.name: i for i, c in enumerate(self.curves)}
             sel.index = names[kept.name]
@@ -337,23 +339,11 @@ class Session(BookmarkSteps, DragSteps):
         from squidgets3d.persistence import check_against_scene, read_session_file
 
         saved = read_session_file(path)
-        check_against_scene(saved, self.scene)
-        if saved.scene != self.scene.name:
-            from squidgets3d.persistence import SessionFileError
-
-            raise SessionFileError(
-                f"{path}: field 'scene': the file is for scene {saved.scene!r}, "
-                f"this session edits {self.scene.name!r}"
-            )
-        self._end_drag_silently()
-        self._selection, self._nothing, self._live = None, False, None
+        check_against_scene(saved, self.scene)  # the scene's name, nq, joints, constraints
+        self._drag, self._selection, self._nothing, self._live = None, None, False, None
         self.workflow = saved.workflow
         self.history = History.from_entries(saved.done, saved.undone)
-        self._restore_state(saved.state)
-        self._replace_curves(self._base_curves)
-
-    def _end_drag_silently(self) -> None:
-        self._drag = None
+        self._restore_state(saved.state)  # a new board: the curves follow
 
     @property
     def feedback(self) -> Feedback:
