@@ -239,7 +239,7 @@ class ConstrainedEditor:
             np.asarray(curve.local_points)
             if np.all(curve.bodies == 0)
             else _world(scene, q, curve),
-            constraints=cs,
+            constraints=bound,  # bound at the target above: not bound twice
             weights=np.zeros(len(curve)),
             regularization=1.0,
             q0=q,

@@ -32,7 +32,7 @@ from scenes import Scene
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.errors import InputError
 
-ConstraintsArg = ConstraintSet | Sequence[str] | Literal["default"] | None
+ConstraintsArg = ConstraintSet | BoundConstraints | Sequence[str] | Literal["default"] | None
 DEFAULT_REGULARIZATION = 1e-4  # [m^2 per rad^2]: the pull towards the start pose
 
 
@@ -144,7 +144,8 @@ def build_curve_fit(
     targets: (k, 3) [m] world positions for the curve points `points` (indices into the
     curve; default all, in order). weights: (k,) per point (default 1). regularization:
     weight of `||q - q0||^2` in dof space [m^2/rad^2]. constraints: a `ConstraintSet`, the
-    scene's defaults ("default"), a subset of their names, or None for none.
+    scene's defaults ("default"), a subset of their names, None for none, or
+    `BoundConstraints` already bound at `q0` (not bound again).
     """
     n = len(curve)
     if points is None:
@@ -170,7 +171,12 @@ def build_curve_fit(
     if np.any(curve.bodies >= scene.model.nbody):
         raise InputError(f"curve {curve.name!r}: body ids outside scene {scene.name!r}")
     reference = _start_pose(scene, q0)
-    bound = _constraint_set(scene, constraints).build(scene, reference)
+    if isinstance(constraints, BoundConstraints):  # bound already, by a caller that checked it
+        if not np.array_equal(constraints.reference, reference):
+            raise InputError("constraints: bound at another pose than q0; bind them at q0")
+        bound = constraints
+    else:
+        bound = _constraint_set(scene, constraints).build(scene, reference)
     nv = scene.model.nv
     extra = np.asarray(list(extra_dofs), dtype=int)
     if np.any(extra < 0) or np.any(extra >= nv):
