@@ -81,25 +81,18 @@ def test_pruning_never_changes_the_result(
     caplog.set_level(logging.DEBUG, logger="squidgets3d.matching._match")
     for top_k, max_energy in ((1, None), (3, None), (None, None), (2, math.inf)):
         caplog.clear()
-        pruned = _match_curves(
-            stroke,
-            curves,
-            closed=closed,
-            weights=weights,
-            eye=eye,
-            top_k=top_k,
-            max_energy=max_energy,
-            prune=True,
-        )
-        brute = _match_curves(
-            stroke,
-            curves,
-            closed=closed,
-            weights=weights,
-            eye=eye,
-            top_k=top_k,
-            max_energy=max_energy,
-            prune=False,
+        pruned, brute = (
+            _match_curves(
+                stroke,
+                curves,
+                closed=closed,
+                weights=weights,
+                eye=eye,
+                top_k=top_k,
+                max_energy=max_energy,
+                prune=prune,
+            )
+            for prune in (True, False)
         )
         assert [m.index for m in pruned] == [m.index for m in brute]
         assert [m.energy for m in pruned] == [m.energy for m in brute]
