@@ -41,6 +41,7 @@ def edit_pictures(
     Both pictures use one camera, so the change is visible: it looks at the middle of the
     curve (before and after) and the stroke, from the default framing's azimuth and
     elevation, at a distance that shows all of them (at least 1.6 m).
+    For a bookmark or chain (it stays on its canvas) the close-up frames the character too.
     Each picture has two panels: the whole character (one framing for before and after,
     so the change of the pose reads at a glance) and that close-up.
     The curve is drawn at each pose in its kind's colour (after: with its former place
@@ -55,6 +56,9 @@ def edit_pictures(
         scene.set_qpos(q)
         if curve is not None:
             shown.append(curve.world_points(scene.data))
+        if curve is not None and curve.kind == "bookmark":
+            # a bookmark or chain stays on its canvas while the character moves: frame both
+            shown.append(scene.data.xpos[scene.character_bodies()])
     camera = default_camera(scene)
     if shown:
         pts = np.vstack(shown)
