@@ -14,6 +14,7 @@ import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -42,6 +43,9 @@ from squidgets3d.errors import InputError
 from squidgets3d.events import HANDS, WORKFLOWS, ActionEvent, ControllerSample, HeadSample
 from squidgets3d.matching import CurveMatch, MatchWeights, match_curves
 from squidgets3d.solve import PlausibilityReport, plausibility
+
+if TYPE_CHECKING:  # persistence imports the engine's state: imported where used at run time
+    from squidgets3d.persistence import SavedSession
 
 log = logging.getLogger(__name__)
 
@@ -319,7 +323,7 @@ class Session(BookmarkSteps, DragSteps):
         write_session_file(path, self.saved())
         return Path(path)
 
-    def saved(self) -> object:
+    def saved(self) -> SavedSession:
         """The session as a `persistence.SavedSession` value."""
         from squidgets3d.persistence import SavedSession
 
