@@ -12,6 +12,7 @@ samples repeat the previous one; :func:`load_midair_stroke` drops them.
 
 from __future__ import annotations
 
+import configparser
 import os
 import re
 from collections.abc import Iterator
@@ -85,7 +86,8 @@ class MidairStroke:
 
 
 def midair_strokes_dir(repo_root: str | os.PathLike[str] | None = None) -> Path:
-    """The data folder: ``$SQUIDGETS3D_MIDAIR_STROKES`` or ``<repo root>/../shared/data/...``.
+    """The data folder: ``$SQUIDGETS3D_MIDAIR_STROKES``, else ``<repo root>/../shared/data/...``,
+    else the same beside the local repository this checkout was cloned from.
 
     Raises:
         MidairStrokeDataError: when the folder does not exist (the message says where it
@@ -94,15 +96,42 @@ def midair_strokes_dir(repo_root: str | os.PathLike[str] | None = None) -> Path:
     env = os.environ.get(MIDAIR_STROKES_ENV)
     if env:
         folder = Path(env)
-    else:
-        root = Path(repo_root) if repo_root is not None else Path(__file__).resolve().parents[1]
-        folder = root.parent / "shared" / "data" / "midair_strokes_chi17"
-    if not folder.is_dir():
-        raise MidairStrokeDataError(
-            f"mid-air stroke data not found at {folder}; it is expected beside the repository "
-            f"clone (../shared/data/midair_strokes_chi17) or where ${MIDAIR_STROKES_ENV} points"
-        )
-    return folder
+        if not folder.is_dir():
+            raise MidairStrokeDataError(
+                f"mid-air stroke data not found at {folder} (${MIDAIR_STROKES_ENV})"
+            )
+        return folder
+    root = Path(repo_root) if repo_root is not None else Path(__file__).resolve().parents[1]
+    places = [root]
+    origin = _local_origin(root)  # a clone of a clone on this machine (a scratch checkout)
+    if origin is not None:
+        places.append(origin)
+    for place in places:
+        folder = place.parent / "shared" / "data" / "midair_strokes_chi17"
+        if folder.is_dir():
+            return folder
+    expected = root.parent / "shared" / "data" / "midair_strokes_chi17"
+    raise MidairStrokeDataError(
+        f"mid-air stroke data not found at {expected}; it is expected beside the repository "
+        f"clone (../shared/data/midair_strokes_chi17), beside the local repository it was "
+        f"cloned from, or where ${MIDAIR_STROKES_ENV} points"
+    )
+
+
+def _local_origin(root: Path) -> Path | None:
+    """The directory `root`'s git checkout was cloned from, when that is a local path."""
+    config = root / ".git" / "config"
+    if not config.is_file():
+        return None
+    parser = configparser.ConfigParser(strict=False)
+    try:
+        parser.read(config, encoding="utf-8")
+        url = parser.get('remote "origin"', "url", fallback="")
+    except (configparser.Error, UnicodeDecodeError):
+        return None
+    url = url.removeprefix("file://")
+    path = Path(url)
+    return path.resolve() if url and path.is_absolute() and path.is_dir() else None
 
 
 def _parse_name(path: Path) -> tuple[int, str, str, str, int]:

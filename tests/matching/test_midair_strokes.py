@@ -10,6 +10,7 @@ import pytest
 from squidgets3d.errors import MidairStrokeDataError
 from squidgets3d.midair_strokes import (
     MIDAIR_STROKES_ENV,
+    _local_origin,
     load_midair_stroke,
     load_midair_strokes,
     midair_strokes_dir,
@@ -18,12 +19,29 @@ from squidgets3d.midair_strokes import (
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_data_folder_is_beside_the_clone() -> None:
-    folder = REPO_ROOT.parent / "shared" / "data" / "midair_strokes_chi17"
-    assert folder.is_dir(), (
-        f"shared mid-air stroke data missing: expected {folder} (CI puts shared/ beside the clone)"
+def test_data_folder_is_beside_the_clone_or_its_local_origin() -> None:
+    folder = midair_strokes_dir(REPO_ROOT)  # raises, naming where it looked, when missing
+    origin = _local_origin(REPO_ROOT)
+    beside = [REPO_ROOT.parent, *([origin.parent] if origin is not None else [])]
+    assert folder in [b / "shared" / "data" / "midair_strokes_chi17" for b in beside]
+
+
+def test_a_scratch_clone_finds_the_data_beside_its_local_origin(tmp_path: Path) -> None:
+    data = midair_strokes_dir(REPO_ROOT)
+    origin = tmp_path / "work" / "checkout"  # the repository it was cloned from, beside shared/
+    origin.mkdir(parents=True)
+    (tmp_path / "work" / "shared").symlink_to(data.parents[1], target_is_directory=True)
+    clone = tmp_path / "scratch" / "clone"
+    (clone / ".git").mkdir(parents=True)
+    (clone / ".git" / "config").write_text(
+        f'[remote "origin"]\n\turl = {origin}\n', encoding="utf-8"
     )
-    assert midair_strokes_dir(REPO_ROOT) == folder
+    assert midair_strokes_dir(clone) == tmp_path / "work" / "shared" / data.relative_to(
+        data.parents[1]
+    )
+    origin.rmdir()
+    with pytest.raises(MidairStrokeDataError, match="beside the local repository"):
+        midair_strokes_dir(clone)  # the origin is gone: nothing beside the clone either
 
 
 def test_every_stroke_loads_clean() -> None:
