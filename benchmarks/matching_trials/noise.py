@@ -9,6 +9,8 @@ Calibration (from the pure mid-air strokes of the shared data):
   nothing to trace (the older model: lateral 2.96 % against 1.00 % in depth, the opposite of
   what the study found; a traced squidget curve is visible, like the lines' guide);
 - size error: stroke length / nominal length for lines, and radius / nominal for circles;
+- turn: RMS angle between each line's fitted direction and its guide (the files' U axis,
+  along which every line of the data runs): how far a stroke is turned from what it traces;
 - hooks: share of strokes whose ends the matcher's hook finder cuts, and the tail lengths;
 - sampling: the time steps between distinct samples, and the share of duplicate samples.
 """
@@ -38,6 +40,7 @@ class NoiseModel:
     depth_share: float  # RMS depth wobble / stroke length
     depth_offset: float  # [m] standard deviation of a constant depth error (README: ~9 mm median)
     size_sd: float  # standard deviation of the size factor
+    turn_sd: float  # [rad] RMS turn of a stroke from the direction it traces
     hook_rate: float  # share of stroke ends with a hook
     hook_lengths: np.ndarray  # [m] observed hook tails
     time_steps: np.ndarray  # [s] observed steps between distinct samples
@@ -48,7 +51,8 @@ class NoiseModel:
         return (
             f"tremor {self.tremor * 1e3:.2f} mm RMS; wobble lateral {self.lateral_share:.2%} "
             f"and depth {self.depth_share:.2%} of length; depth offset sd "
-            f"{self.depth_offset * 1e3:.0f} mm; size sd {self.size_sd:.0%}; hooks at "
+            f"{self.depth_offset * 1e3:.0f} mm; size sd {self.size_sd:.0%}; "
+            f"turn {np.degrees(self.turn_sd):.1f} deg RMS; hooks at "
             f"{self.hook_rate:.0%} of ends (median {np.median(self.hook_lengths) * 1e3:.0f} mm);"
             f" sample step median {np.median(self.time_steps) * 1e3:.0f} ms; duplicates "
             f"{self.duplicate_share:.0%}; speed {self.speed:.2f} m/s"
@@ -70,7 +74,7 @@ def calibrate(
     if lateral_from not in ("lines", "circles"):
         raise ValueError(f"lateral_from: expected 'lines' or 'circles', got {lateral_from!r}")
     strokes = load_midair_strokes() if strokes is None else strokes
-    tremor, depth, size, hooks, steps, speeds = [], [], [], [], [], []
+    tremor, depth, size, hooks, steps, speeds, turns = [], [], [], [], [], [], []
     lateral: dict[str, list[float]] = {"lines": [], "circles": []}
     ends = repeats = samples = 0
     for stroke in strokes:
@@ -98,6 +102,7 @@ def calibrate(
             depth.append(np.sqrt(np.mean(off[:, 2] ** 2)) / length)
             across = np.sqrt(np.mean(off[:, 0] ** 2 + off[:, 1] ** 2))
             lateral["lines"].append(across / polyline_length(rel))
+            turns.append(float(np.arccos(min(1.0, abs(float(axes[0, 0]))))))
             size.append(length / stroke.size_m)
         prepared = prepare_stroke(
             points, smoothing=0.003, min_angle=np.radians(55.0), corner_scale=0.015
@@ -114,6 +119,7 @@ def calibrate(
         depth_share=float(np.median(depth)),
         depth_offset=0.013,  # median |N(0, 13 mm)| = 9 mm, the study's mid-air depth error
         size_sd=float(np.std(np.log(size))),
+        turn_sd=float(np.sqrt(np.mean(np.square(turns)))),
         hook_rate=len(hooks) / ends,
         hook_lengths=np.array(hooks) if hooks else np.array([0.02]),
         time_steps=np.concatenate(steps),

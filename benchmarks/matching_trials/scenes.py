@@ -7,8 +7,9 @@ Difficulties (as in the paper's study: spatial and shape difficulty, plus partia
 - shape: also 4 near-duplicates of the target (parameters within 8 %), 15-45 cm away;
 - partial: like spatial and shape together, and the stroke covers only 30-50 % of the target.
 The stroke covers a random 30-100 % of the target (30-50 % for partial), is displaced (1 cm
-per lateral axis; depth error comes from the noise model) and turned (4 degrees) and carries
-the calibrated noise. The eye is 0.7 m from the stroke, looking at it.
+per lateral axis; depth error comes from the noise model), turned (by the real lines' RMS turn
+from their guide, about 5 degrees) and carries the calibrated noise. The eye is 0.7 m from the
+stroke, looking at it.
 """
 
 from __future__ import annotations
@@ -195,7 +196,7 @@ def make_trial(
     view /= np.linalg.norm(view)
     eye = path.mean(axis=0) + 0.7 * view
     middle = path.mean(axis=0)
-    turn = _small_turn(rng, 4.0)
+    turn = _small_turn(rng, np.degrees(model.turn_sd))
     lateral = rng.normal(0.0, 0.01, 3)
     lateral -= view * (lateral @ view)
     path = turn.apply(path - middle) + middle + lateral  # depth error: in the noise model
