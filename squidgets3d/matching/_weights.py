@@ -128,13 +128,20 @@ _PRESETS: dict[str, MatchWeights] = {
     # misjudged by ~16 % and shapes wobble by ~3 % of their length, so a distractor of the
     # "right" size must not beat the curve the stroke lies on. Rejection at 30: a stroke about
     # 20 cm off everything selects nothing.
+    # Rotation 9 (1 unit per 6.4 degrees): the real mid-air lines turn from their guide by 5.1
+    # degrees RMS (p90 8.4), so a typical turn costs 0.8, a third of a typical offset, while a
+    # similar curve nearby is usually turned by more (seeds 1-2, spatial distractors: 281 of 300
+    # at rotation 1.3, 286 at 6, 287 at 9 and at 12). A deliberate 30 degree turn still costs
+    # only 4.7.
     "one_stroke": MatchWeights(
-        corner=1.0, translation=150.0, rotation=1.3, shape=1.5, residual=0.2, max_energy=30.0
+        corner=1.0, translation=150.0, rotation=9.0, shape=1.5, residual=0.2, max_energy=30.0
     ),
     # A dedicated selection stroke traces over the curve (the paper weights space heavily
-    # for it): 1 unit per 5 mm of offset or 30 degrees of turn; rejection about 17 cm off.
+    # for it): 1 unit per 5 mm of offset or 4.8 degrees of turn (it turns only by error, 5.1
+    # degrees RMS; seeds 1-2, spatial distractors: 282 of 300 at rotation 2, 289 at 12);
+    # rejection about 17 cm off.
     "select": MatchWeights(
-        corner=1.0, translation=200.0, rotation=2.0, shape=1.5, residual=0.2, max_energy=35.0
+        corner=1.0, translation=200.0, rotation=12.0, shape=1.5, residual=0.2, max_energy=35.0
     ),
     # After selection the curve is known: the manipulation stroke may be far away and turned;
     # only the correspondence matters, so space is nearly free (1 unit per 50 cm) and shape
