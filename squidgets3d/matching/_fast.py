@@ -2,10 +2,12 @@
 
 Same arithmetic (so bit-identical results), without input validation: the matcher's arrays
 are already checked, and the checks cost more than the work on these small arrays.
+``at_arc_length`` is compiled (numba), its loop the same arithmetic element by element.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 
@@ -24,19 +26,31 @@ def at_arc_length(points: np.ndarray, params: np.ndarray, s: np.ndarray) -> np.n
     query = np.atleast_1d(s)
     if points.shape[0] == 1 or params[-1] <= 0.0:
         return np.repeat(points[:1], query.shape[0], axis=0)
-    query = np.minimum(np.maximum(query, 0.0), params[-1])
-    # The segment: the last vertex at or below the query, clipped to [0, n - 2] (as the
-    # parameters are sorted, the count of the inner ones at or below it).
-    index = np.searchsorted(params[1:-1], query, side="right")
-    start = params[index]
-    seg = params[index + 1] - start
-    rel = query - start
-    if seg.all():  # all > 0 (sorted)
-        frac = rel / seg
-    else:
-        frac = np.divide(rel, seg, out=np.zeros_like(query), where=seg > 0)
-    base = points[index]
-    return base + frac[:, None] * (points[index + 1] - base)
+    # One layout and dtype for every call (each new one would be compiled anew).
+    return _at_arc_length(
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.ascontiguousarray(params, dtype=np.float64),
+        np.ascontiguousarray(query, dtype=np.float64),
+    )
+
+
+@numba.njit(cache=True)
+def _at_arc_length(points, params, query):
+    """Compiled (numpy's per-call overhead was most of the cost on these sizes); the same
+    arithmetic element by element, no fast-math."""
+    n, d = points.shape
+    out = np.empty((query.shape[0], d))
+    for i in range(query.shape[0]):
+        q = min(max(query[i], 0.0), params[n - 1])
+        # The segment: the last vertex at or below the query, clipped to [0, n - 2] (as the
+        # parameters are sorted, the count of the inner ones at or below it).
+        index = np.searchsorted(params[1 : n - 1], q, side="right")
+        start = params[index]
+        seg = params[index + 1] - start
+        frac = (q - start) / seg if seg > 0.0 else 0.0
+        for c in range(d):
+            out[i, c] = points[index, c] + frac * (points[index + 1, c] - points[index, c])
+    return out
 
 
 def median_rows(x: np.ndarray) -> np.ndarray:
