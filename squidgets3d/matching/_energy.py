@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from squidgets3d.matching._fast import at_arc_length
@@ -135,7 +136,7 @@ def score_correspondence(
         # Samples beyond the matched part: distance to the whole curve (as
         # ``polyline.closest_points_on_polyline`` computes it, distances only).
         outside = stroke.spatial[~inside] @ metric.T
-        dist[~inside] = np.sqrt(_segment_d2(curve.metric_polyline, outside).min(axis=1))
+        dist[~inside] = _curve_distances(np.ascontiguousarray(curve.metric_polyline), outside)
     spatial = translation * float(dist.mean())
     if sum([corner_energy, shape_energy, spatial]) > limit:
         # The rest only adds: this correspondence cannot beat ``limit`` (the total sums the
@@ -183,42 +184,58 @@ def _windowed_distances(
     the view's segments within ``window`` [m] of their corresponding parameters ``u (k,)``
     and inside the matched part ``[u_lo, u_hi]``. At least the distance to the whole curve,
     so the pruning bound still holds."""
-    params = view.params
-    reach_hi = np.minimum(u + window, u_hi)
-    reach_lo = np.maximum(u - window, u_lo)
-    seg_lo = np.maximum(params[:-1], u_lo)
-    seg_hi = np.minimum(params[1:], u_hi)
-    # Only the segments some sample may use (a contiguous run, as parameters increase).
-    usable = np.flatnonzero(
-        (seg_lo <= reach_hi.max()) & (seg_hi >= reach_lo.min()) & (seg_hi >= seg_lo)
-    )
-    if usable.size:
-        first, stop = int(usable[0]), int(usable[-1]) + 1
-        seg_lo, seg_hi = seg_lo[first:stop], seg_hi[first:stop]
-        allowed = (seg_lo[None, :] <= reach_hi[:, None]) & (seg_hi[None, :] >= reach_lo[:, None])
-        allowed &= (seg_hi >= seg_lo)[None, :]
-        if allowed.any(axis=1).all():
-            return np.sqrt(
-                np.where(
-                    allowed, _segment_d2(view.points[first : stop + 1] @ metric.T, probes), np.inf
-                ).min(axis=1)
-            )
-    # Rows with no segment allowed (a degenerate matched part) fall back to the whole view.
-    return np.sqrt(_segment_d2(view.points @ metric.T, probes).min(axis=1))
+    params = np.ascontiguousarray(view.params)  # one layout: each new one compiles anew
+    return _windowed_kernel(view.points @ metric.T, params, probes, u, window, u_lo, u_hi)
 
 
-def _segment_d2(points: np.ndarray, probes: np.ndarray) -> np.ndarray:
-    """Squared distances ``(k, m - 1)`` of ``probes (k, 3)`` from the segments of ``points``."""
-    a = points[:-1]
-    ab = points[1:] - a
-    len2 = np.einsum("ij,ij->i", ab, ab)
-    rel = probes[:, None, :] - a[None, :, :]
-    along = np.einsum("kij,ij->ki", rel, ab)
-    if len2.all():  # no zero-length segment (the usual case): a plain division
-        t = np.divide(along, len2, out=along)
-    else:
-        t = np.divide(along, len2, out=np.zeros_like(along), where=len2 > 0)
-    np.maximum(t, 0.0, out=t)
-    np.minimum(t, 1.0, out=t)
-    diff = rel - t[:, :, None] * ab[None, :, :]
-    return np.einsum("kij,kij->ki", diff, diff)
+# Compiled (numba): numpy's per-call overhead was most of the cost on these sizes.
+
+
+@numba.njit(cache=True)
+def _segment_d2(points, j, x, y, z):
+    """Squared distance of ``(x, y, z)`` from segment ``j`` of ``points`` (as
+    ``polyline.closest_points_on_polyline`` computes it)."""
+    ax, ay, az = points[j, 0], points[j, 1], points[j, 2]
+    bx, by, bz = points[j + 1, 0] - ax, points[j + 1, 1] - ay, points[j + 1, 2] - az
+    rx, ry, rz = x - ax, y - ay, z - az
+    len2 = bx * bx + by * by + bz * bz
+    t = 0.0
+    if len2 > 0.0:
+        t = min(max((rx * bx + ry * by + rz * bz) / len2, 0.0), 1.0)
+    dx, dy, dz = rx - t * bx, ry - t * by, rz - t * bz
+    return dx * dx + dy * dy + dz * dz
+
+
+@numba.njit(cache=True)
+def _curve_distances(points, probes):
+    """Distances ``(k,)`` of ``probes (k, 3)`` from the polyline ``points (m >= 2, 3)``."""
+    out = np.empty(probes.shape[0])
+    for k in range(probes.shape[0]):
+        best = np.inf
+        for j in range(points.shape[0] - 1):
+            best = min(best, _segment_d2(points, j, probes[k, 0], probes[k, 1], probes[k, 2]))
+        out[k] = np.sqrt(best)
+    return out
+
+
+@numba.njit(cache=True)
+def _windowed_kernel(points, params, probes, u, window, u_lo, u_hi):
+    """``_windowed_distances`` with the view's points mapped: segment ``j`` (clipped to the
+    matched part) is allowed for probe ``k`` when it is not empty and meets the window."""
+    out = np.empty(probes.shape[0])
+    for k in range(probes.shape[0]):
+        reach_lo, reach_hi = max(u[k] - window, u_lo), min(u[k] + window, u_hi)
+        found, best = False, np.inf
+        # From the first segment ending at or past the window (params are sorted; those
+        # before it are never allowed) to the last starting before its end.
+        for j in range(np.searchsorted(params[1:], reach_lo), points.shape[0] - 1):
+            if params[j] > reach_hi:
+                break
+            seg_lo, seg_hi = max(params[j], u_lo), min(params[j + 1], u_hi)
+            if seg_lo <= reach_hi and seg_hi >= reach_lo and seg_hi >= seg_lo:
+                found = True
+                best = min(best, _segment_d2(points, j, probes[k, 0], probes[k, 1], probes[k, 2]))
+        if not found:  # a probe without a segment (a degenerate matched part): the whole view
+            return _curve_distances(points, probes)
+        out[k] = np.sqrt(best)
+    return out
