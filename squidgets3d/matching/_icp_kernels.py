@@ -47,10 +47,10 @@ def _nearest_vertex(x, y, z, columns, d2):
 
 
 @numba.njit(cache=True)
-def _project(moved, columns, params, units, closest, u, tangent, with_tangents):
+def _project(moved, columns, params, units, closest, u, tangent):
     """Closest points (into ``closest``) on the two segments at each point's nearest vertex,
-    their parameters (``u``) and (``with_tangents``) the unit tangents there (``tangent``),
-    blended between the vertex tangents along the segment: no jumps at the vertices."""
+    their parameters (``u``) and the unit tangents there (``tangent``), blended between the
+    vertex tangents along the segment: no jumps at the vertices."""
     m = columns.shape[1]
     d2 = np.empty(m)
     for i in range(moved.shape[0]):
@@ -76,13 +76,12 @@ def _project(moved, columns, params, units, closest, u, tangent, with_tangents):
                     closest[i, c] = p[c] - off[c]
         end = min(seg + 1, m - 1)
         u[i] = params[seg] + along * (params[end] - params[seg])
-        if with_tangents:
-            norm2 = 0.0
-            for c in range(3):
-                tangent[i, c] = (1.0 - along) * units[c, seg] + along * units[c, end]
-                norm2 += tangent[i, c] * tangent[i, c]
-            for c in range(3):
-                tangent[i, c] = tangent[i, c] / np.sqrt(norm2) if norm2 > 0.0 else 0.0
+        norm2 = 0.0
+        for c in range(3):
+            tangent[i, c] = (1.0 - along) * units[c, seg] + along * units[c, end]
+            norm2 += tangent[i, c] * tangent[i, c]
+        for c in range(3):
+            tangent[i, c] = tangent[i, c] / np.sqrt(norm2) if norm2 > 0.0 else 0.0
 
 
 @numba.njit(cache=True)
@@ -295,14 +294,14 @@ def icp_batch(
         for i in range(n):
             for c in range(3):
                 moved[i, c] = source[i, c]
-        _project(moved, columns, vparams, units, closest, u_start[k], tangent, to_point == 0)
+        _project(moved, columns, vparams, units, closest, u_start[k], tangent)
         stats[k, 0] = _rms(moved, closest)
         for i in range(n):
             u[k, i] = u_start[k, i]
         for iteration in range(iterations):
             to_line = iteration >= to_point
             if iteration:
-                _project(moved, columns, vparams, units, closest, u[k], tangent, to_line)
+                _project(moved, columns, vparams, units, closest, u[k], tangent)
             _end_weights(u[k], vparams[-1], spacings[k], open_ends[k], weights)
             if to_line:
                 _point_to_line_step(
@@ -311,7 +310,7 @@ def icp_batch(
             else:
                 _kabsch(moved, closest, weights, tie_breaker, rotation, shift)
             _move(moved, rotation, shift)
-        _project(moved, columns, vparams, units, closest, u[k], tangent, False)
+        _project(moved, columns, vparams, units, closest, u[k], tangent)
         stats[k, 1] = _rms(moved, closest)
         _kabsch(source, moved, uniform, tie_breaker, rotation, shift)
         cosine = (rotation[0, 0] + rotation[1, 1] + rotation[2, 2] - 1.0) * 0.5
