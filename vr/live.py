@@ -40,6 +40,7 @@ from scenes import Scene
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample, InputEvent
+from squidgets3d.matching import warm_up
 from vr.coordinates import StagePlacement
 from vr.errors import RecordingError, RuntimeLost, VRError
 from vr.openxr_input import OpenXRInput
@@ -385,6 +386,8 @@ def run_live(
         raise RecordingError(f"{recording}: already exists; choose another --record file")
     stop = stop if stop is not None else threading.Event()
     session = session if session is not None else Session(scene)
+    # the matcher's kernels compile now, not when the first stroke ends (seconds, once a machine)
+    logger.info("matcher ready in %.2f s", warm_up())
     feed = LiveFeed(session, scene_name, Path(recording), workflow=workflow)
     summary = LiveSummary(recording=Path(recording))
     meta: dict[str, object] = {
