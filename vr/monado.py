@@ -413,7 +413,10 @@ class MonadoService:
 
 def python_command(install: MonadoInstall, args: Sequence[str]) -> list[str]:
     """The command running `python args` with this interpreter, through `install`'s loader."""
-    return install.loader_command(os.path.realpath(sys.executable), *args)
+    # The path it was started by, not its real path: a virtual environment's python is a
+    # link to the base interpreter, and only through the link does it find the environment's
+    # packages (the base interpreter has its own, or none).
+    return install.loader_command(os.path.abspath(sys.executable), *args)
 
 
 def _runtime_env(

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 import stat
+import sys
 
 import pytest
 
 from vr.errors import MonadoStartError
-from vr.monado import MonadoInstall, MonadoService, listening_tcp_ports
+from vr.monado import MonadoInstall, MonadoService, listening_tcp_ports, run_python_in_runtime
 
 pytestmark = pytest.mark.live
 
@@ -41,3 +42,13 @@ def test_port_in_use_is_reported(monado_install: MonadoInstall) -> None:
         with pytest.raises(MonadoStartError, match="monado-service"):
             clash.start()
         clash.stop()
+
+
+def test_runtime_clients_run_in_this_python_environment(monado_install: MonadoInstall) -> None:
+    # A child through the sysroot's loader must see the packages of this (virtual)
+    # environment, not the base interpreter's: it once ran the base one and found no numba.
+    done = run_python_in_runtime(
+        ["-c", "import sys, numba; print(sys.prefix)"], install=monado_install, timeout=60.0
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == sys.prefix
