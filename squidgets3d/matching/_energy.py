@@ -16,9 +16,9 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from squidgets3d.matching._fast import at_arc_length
 from squidgets3d.matching._prepare import CurveView, PreparedStroke
-from squidgets3d.matching._rigid import rotation_angle, rotations_from_covariances
+from squidgets3d.matching._rigid import _REGULARISATION
+from squidgets3d.matching._score_kernels import segment_fits
 
 # Pull of the segments' rigid fits towards no rotation (share of the covariance): rotation the
 # segment's shape does not determine (a straight segment spinning about itself) costs nothing.
@@ -142,30 +142,18 @@ def score_correspondence(
         # The rest only adds: this correspondence cannot beat ``limit`` (the total sums the
         # same terms in the same order, and rounding is monotonic).
         return None
-    samples = sample_segments(anchors, stroke.spacing)
-    p = at_arc_length(stroke.points, stroke.params, samples.s)
-    q = at_arc_length(view.points, view.params, samples.u)
-    counts = np.diff(np.append(samples.starts, samples.s.shape[0]))
-    p_mean = np.add.reduceat(p, samples.starts, axis=0) / counts[:, None]
-    q_mean = np.add.reduceat(q, samples.starts, axis=0) / counts[:, None]
-    seg = np.repeat(np.arange(counts.shape[0]), counts)
-    pc = p - p_mean[seg]
-    qc = q - q_mean[seg]
-    cov = np.add.reduceat(qc[:, :, None] * pc[:, None, :], samples.starts, axis=0)
-    rotations = rotations_from_covariances(cov, _ROTATION_PRIOR)
-    angles = rotation_angle(rotations)
-    fitted = np.einsum("nij,nj->ni", rotations[seg], qc) - pc
-    err = fitted @ metric.T
-    mse = np.add.reduceat(np.einsum("ij,ij->i", err, err), samples.starts) / counts
-    seg_len = np.abs(np.diff(anchors[:, 0]))
-    share = seg_len / seg_len.sum() if seg_len.sum() > 0 else np.full(counts.shape, 1 / counts.size)
-
+    # The segments' rigid fits (compiled; one layout for every call: each new one compiles).
+    c = np.ascontiguousarray
+    angle, mse = segment_fits(
+        c(stroke.points), c(stroke.params), c(view.points), c(view.params), c(anchors),
+        stroke.spacing, c(metric), max(_ROTATION_PRIOR, _REGULARISATION),
+    )  # fmt: skip
     terms = {
         "corner": corner_energy,
         "shape": shape_energy,
         "spatial": spatial,
-        "rotation": rotation * float(share @ angles),
-        "residual": residual * float(share @ mse),
+        "rotation": rotation * angle,
+        "residual": residual * mse,
     }
     coverage = min(max(float(abs(anchors[-1, 1] - anchors[0, 1]) / view.length), 0.0), 1.0)
     return Scored(float(sum(terms.values())), terms, view, anchors, coverage)
