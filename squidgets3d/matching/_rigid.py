@@ -44,25 +44,6 @@ def _rotation_from_covariance(h: np.ndarray) -> np.ndarray:
     return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
 
 
-def rotations_from_covariances(h: np.ndarray, regularisation: float = 0.0) -> np.ndarray:
-    """Batched :func:`kabsch` rotations for covariances ``h (..., 3, 3)``.
-
-    ``regularisation`` (a share of the covariance's size, at least the default tie-breaker)
-    pulls weakly determined rotations towards the identity: a straight segment's spin about
-    itself is then zero instead of whatever the noise says.
-    """
-    scale = np.sqrt(np.add.reduce(h * h, axis=(-2, -1)))[..., None, None]  # ``np.sum``
-    h = h + _EYE3 * (max(regularisation, _REGULARISATION) * scale + 1e-300)
-    u, _, vt = np.linalg.svd(h)
-    v = np.swapaxes(vt, -1, -2)
-    ut = np.swapaxes(u, -1, -2)
-    d = np.sign(np.linalg.det(v @ ut))
-    fix = np.empty(h.shape)
-    fix[...] = _EYE3
-    fix[..., 2, 2] = np.where(d == 0.0, 1.0, d)
-    return v @ fix @ ut
-
-
 def rotation_angle(rotation: np.ndarray) -> np.ndarray | float:
     """Angle [rad] of rotation matrices ``(..., 3, 3)``, in ``[0, pi]``."""
     trace = rotation.trace(axis1=-2, axis2=-1)

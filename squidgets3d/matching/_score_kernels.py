@@ -45,8 +45,11 @@ def _det3(a):
 
 @numba.njit(cache=True)
 def _fit_rotation(h, regularisation, rotation):
-    """``_rigid.rotations_from_covariances`` of one covariance ``h (3, 3)`` (overwritten)
-    into ``rotation``; returns its angle [rad] (``_rigid.rotation_angle``)."""
+    """The rotation (into ``rotation``) of the Kabsch fit with covariance ``h (3, 3)``
+    (overwritten; source by target), as ``_rigid.kabsch`` but pulled towards no rotation by
+    ``regularisation`` (a share of the covariance's size added to its diagonal: a weakly
+    determined rotation, a straight segment's spin about itself, is then zero instead of
+    whatever the noise says); returns its angle [rad] (``_rigid.rotation_angle``)."""
     scale = 0.0  # Frobenius: invariant under rotations
     for r in range(3):
         for c in range(3):
@@ -174,11 +177,11 @@ def corner_costs(
     stroke_points, stroke_params, a, view_points, view_params, b, metric, translation,
     rotation, regularisation,
 ):  # fmt: skip
-    """``_correspondence.corner_costs``: ``(m, k)`` energies of matching stroke corner ``i``
-    (arc length ``a[i]``) to view corner ``j`` (``b[j]``): ``translation`` times their
-    distance in the depth ``metric`` plus ``rotation`` times the angle between their corner
-    frames (the chords to the neighbouring corners or ends, the view's over the same arc
-    lengths from its corner)."""
+    """``_correspondence.corner_costs_many`` of one view: ``(m, k)`` energies of matching
+    stroke corner ``i`` (arc length ``a[i]``) to view corner ``j`` (``b[j]``): ``translation``
+    times their distance in the depth ``metric`` plus ``rotation`` times the angle between
+    their corner frames (the chords to the neighbouring corners or ends, the view's over the
+    same arc lengths from its corner)."""
     m, k = a.shape[0], b.shape[0]
     length_p = stroke_params[stroke_params.shape[0] - 1]
     costs = np.empty((m, k))
