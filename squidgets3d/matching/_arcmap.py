@@ -10,13 +10,15 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
-
-from squidgets3d.matching._fast import median_rows
 
 # Bounds of the arc-length ratio between matched curve and stroke.
 SLOPE_RANGE = (0.6, 1.67)
 _SLOPES = np.array([0.65, 0.8, 1.0, 1.25, 1.55])
+# Both directions; slopes far from 1 pay a little (as a factor of the spread).
+_SIGNED = np.concatenate([_SLOPES, -_SLOPES])
+_SLOPE_PENALTY = 1.0 + 0.25 * np.abs(np.log(np.abs(_SIGNED)))
 
 
 class ArcMap(NamedTuple):
@@ -38,35 +40,82 @@ def fit_arc_map(
     Returns ``(direction, map)``: direction ``+1`` when the stroke runs along the view,
     ``-1`` against it (then the map is for the reversed view, ``u' = length - u``).
     """
-    valid = np.ones(s.shape[0], dtype=bool)
+    direction, slope, offset = _fit(
+        np.ascontiguousarray(s, dtype=np.float64),
+        np.ascontiguousarray(u, dtype=np.float64),
+        length,
+        open_ends,
+        spacing,
+        _SIGNED,
+        _SLOPE_PENALTY,
+        *SLOPE_RANGE,
+    )
+    return direction, ArcMap(slope, offset)
+
+
+@numba.njit(cache=True)
+def _median(x):
+    """``np.median`` of a non-empty NaN-free ``x`` (sorted in place)."""
+    x.sort()
+    half = x.shape[0] // 2
+    if x.shape[0] % 2:
+        return x[half]
+    return (x[half - 1] + x[half]) / 2.0
+
+
+@numba.njit(cache=True)
+def _fit(s, u, length, open_ends, spacing, signed, penalty, slope_lo, slope_hi):
+    """:func:`fit_arc_map` (compiled: numpy's per-call overhead was the cost), returning
+    ``(direction, slope, offset)``; ``signed`` the slopes tried (both directions) and
+    ``penalty`` their cost factors."""
+    n = s.shape[0]
+    valid = np.ones(n, dtype=np.bool_)
     if open_ends:
-        valid = (u > 0.25 * spacing) & (u < length - 0.25 * spacing)
-        if np.count_nonzero(valid) < 2:
+        inner = 0
+        for i in range(n):
+            valid[i] = u[i] > 0.25 * spacing and u[i] < length - 0.25 * spacing
+            inner += valid[i]
+        if inner < 2:
             valid[:] = True
     sv, uv = s[valid], u[valid]
-    signed = np.concatenate([_SLOPES, -_SLOPES])
-    residual = uv[None, :] - signed[:, None] * sv[None, :]
-    offsets = median_rows(residual)
-    spread = median_rows(np.abs(residual - offsets[:, None]))
-    cost = (spread + 0.05 * spacing) * (1.0 + 0.25 * np.abs(np.log(np.abs(signed))))
-    pick = int(np.argmin(cost))
+    count = sv.shape[0]
+    residual, spread_of = np.empty(count), np.empty(count)
+    pick, best, pick_offset, pick_spread = 0, np.inf, 0.0, 0.0
+    for r in range(signed.shape[0]):
+        for i in range(count):
+            residual[i] = uv[i] - signed[r] * sv[i]
+        offset = _median(residual.copy())
+        for i in range(count):
+            spread_of[i] = abs(residual[i] - offset)
+        spread = _median(spread_of)
+        cost = (spread + 0.05 * spacing) * penalty[r]
+        if cost < best:  # the first of equal costs, as ``argmin``
+            pick, best, pick_offset, pick_spread = r, cost, offset, spread
     direction = 1.0 if signed[pick] > 0 else -1.0
     if direction < 0:
-        uv = length - uv
-    slope = float(abs(signed[pick]))
-    offset = float(length - offsets[pick]) if direction < 0 else float(offsets[pick])
+        for i in range(count):
+            uv[i] = length - uv[i]
+    slope = abs(signed[pick])
+    offset = length - pick_offset if direction < 0 else pick_offset
     # Refit on the inliers, softly (weights fall off smoothly, so the fit stays continuous).
-    scale = 2.0 * spread[pick] + spacing
-    weight = 1.0 / (1.0 + ((uv - (slope * sv + offset)) / scale) ** 4)
-    total = float(weight.sum())
-    mean_s = float(weight @ sv) / total
-    mean_u = float(weight @ uv) / total
-    ds = sv - mean_s
-    var = float(weight @ (ds * ds))
+    scale = 2.0 * pick_spread + spacing
+    weight = np.empty(count)
+    total, sum_s, sum_u = 0.0, 0.0, 0.0
+    for i in range(count):
+        weight[i] = 1.0 / (1.0 + ((uv[i] - (slope * sv[i] + offset)) / scale) ** 4.0)
+        total += weight[i]
+        sum_s += weight[i] * sv[i]
+        sum_u += weight[i] * uv[i]
+    mean_s, mean_u = sum_s / total, sum_u / total
+    var, cov = 0.0, 0.0
+    for i in range(count):
+        ds = sv[i] - mean_s
+        var += weight[i] * (ds * ds)
+        cov += weight[i] * (ds * (uv[i] - mean_u))
     if var > 0:
-        slope = float(np.clip(weight @ (ds * (uv - mean_u)) / var, *SLOPE_RANGE))
+        slope = min(max(cov / var, slope_lo), slope_hi)
         offset = mean_u - slope * mean_s
-    return direction, ArcMap(slope, offset)
+    return direction, slope, offset
 
 
 def unwrap_closed(u: np.ndarray, period: float) -> np.ndarray:
