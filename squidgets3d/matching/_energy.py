@@ -112,38 +112,17 @@ def score_correspondence(
     if sum([corner_energy, shape_energy]) > limit:
         return None
     # Spatial energy over the fixed stroke samples (the pruning bound averages the same).
-    s_k = stroke.spatial_params
-    s_lo, s_hi = float(anchors[0, 0]), float(anchors[-1, 0])
-    tol = 1e-9 + 1e-6 * stroke.spacing
-    inside = (s_k >= s_lo - tol) & (s_k <= s_hi + tol)
-    dist = np.empty(s_k.shape[0])
-    if np.any(inside):
-        # Matched samples: distance to the matched part of the curve near where the
-        # correspondence puts them (spatial proximity in drawing order, the paper's most
-        # reliable cue in busy scenes).
-        u_k = np.interp(s_k[inside], anchors[:, 0], anchors[:, 1])
-        window = _WINDOW_SHARE * float(stroke.params[-1]) + _WINDOW_FLOOR
-        dist[inside] = _windowed_distances(
-            view,
-            stroke.spatial[inside] @ metric.T,
-            u_k,
-            window,
-            float(anchors[0, 1]),
-            float(anchors[-1, 1]),
-            metric,
-        )
-    if not np.all(inside):
-        # Samples beyond the matched part: distance to the whole curve (as
-        # ``polyline.closest_points_on_polyline`` computes it, distances only).
-        outside = stroke.spatial[~inside] @ metric.T
-        dist[~inside] = _curve_distances(np.ascontiguousarray(curve.metric_polyline), outside)
-    spatial = translation * float(dist.mean())
+    c = np.ascontiguousarray  # one layout for every call: each new one compiles anew
+    spatial = translation * _spatial_mean(
+        c(stroke.spatial), c(stroke.spatial_params), c(anchors), c(view.points), c(view.params),
+        c(curve.metric_polyline), c(metric), _WINDOW_SHARE * float(stroke.params[-1])
+        + _WINDOW_FLOOR, 1e-9 + 1e-6 * stroke.spacing,
+    )  # fmt: skip
     if sum([corner_energy, shape_energy, spatial]) > limit:
         # The rest only adds: this correspondence cannot beat ``limit`` (the total sums the
         # same terms in the same order, and rounding is monotonic).
         return None
-    # The segments' rigid fits (compiled; one layout for every call: each new one compiles).
-    c = np.ascontiguousarray
+    # The segments' rigid fits.
     angle, mse = segment_fits(
         c(stroke.points), c(stroke.params), c(view.points), c(view.params), c(anchors),
         stroke.spacing, c(metric), max(_ROTATION_PRIOR, _REGULARISATION),
@@ -227,3 +206,81 @@ def _windowed_kernel(points, params, probes, u, window, u_lo, u_hi):
             return _curve_distances(points, probes)
         out[k] = np.sqrt(best)
     return out
+
+
+@numba.njit(cache=True)
+def _interp(x, xp, fp):
+    """``np.interp(x, xp, fp)`` of a scalar ``x``, sorted ``xp`` (same arithmetic)."""
+    last = xp.shape[0] - 1
+    if x > xp[last]:
+        return fp[last]
+    if x < xp[0]:
+        return fp[0]
+    j = np.searchsorted(xp, x, side="right") - 1  # xp[j] <= x < xp[j + 1]
+    if j == last or x == xp[j]:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    y = slope * (x - xp[j]) + fp[j]
+    if np.isnan(y):
+        y = slope * (x - xp[j + 1]) + fp[j + 1]
+        if np.isnan(y) and fp[j] == fp[j + 1]:
+            y = fp[j]
+    return y
+
+
+@numba.njit(cache=True)
+def _mapped(points, metric):
+    """``points @ metric.T``."""
+    out = np.empty(points.shape)
+    for i in range(points.shape[0]):
+        for r in range(3):
+            out[i, r] = (
+                metric[r, 0] * points[i, 0] + metric[r, 1] * points[i, 1]
+                + metric[r, 2] * points[i, 2]
+            )  # fmt: skip
+    return out
+
+
+@numba.njit(cache=True)
+def _spatial_mean(
+    samples, sample_params, anchors, view_points, view_params, curve_points, metric, window,
+    tol,
+):  # fmt: skip
+    """The mean distance [m] in the depth ``metric`` of the stroke's spatial ``samples (k, 3)``
+    (arc lengths ``sample_params``) from the curve: the matched ones (within ``tol`` of the
+    anchors' stroke range) from the matched part of the view within ``window`` [m] of where
+    the correspondence puts them (spatial proximity in drawing order, the paper's most
+    reliable cue in busy scenes); the others from the whole curve (``curve_points`` already
+    mapped)."""
+    k, last = samples.shape[0], anchors.shape[0] - 1
+    inside = np.empty(k, dtype=np.bool_)
+    count = 0
+    for i in range(k):
+        s = sample_params[i]
+        inside[i] = s >= anchors[0, 0] - tol and s <= anchors[last, 0] + tol
+        count += inside[i]
+    probes = _mapped(samples, metric)
+    near, far = np.empty((count, 3)), np.empty((k - count, 3))
+    u = np.empty(count)
+    kn, kf = 0, 0
+    for i in range(k):
+        if inside[i]:
+            near[kn] = probes[i]
+            u[kn] = _interp(sample_params[i], anchors[:, 0], anchors[:, 1])
+            kn += 1
+        else:
+            far[kf] = probes[i]
+            kf += 1
+    total = 0.0
+    if count:
+        dist = _windowed_kernel(
+            _mapped(view_points, metric), view_params, near, u, window, anchors[0, 1],
+            anchors[last, 1],
+        )  # fmt: skip
+        for i in range(count):
+            total += dist[i]
+    if count < k:
+        dist = _curve_distances(curve_points, far)
+        for i in range(k - count):
+            total += dist[i]
+    return total / k
