@@ -18,6 +18,7 @@ import numpy as np
 
 from squidgets3d.matching._prepare import CurveView, PreparedStroke
 from squidgets3d.matching._rigid import _REGULARISATION
+from squidgets3d.matching._score_kernels import sample_segments as _sample_segments
 from squidgets3d.matching._score_kernels import segment_fits
 
 # Pull of the segments' rigid fits towards no rotation (share of the covariance): rotation the
@@ -64,33 +65,9 @@ class Samples(NamedTuple):
 
 
 def sample_segments(anchors: np.ndarray, spacing: float) -> Samples:
-    """Evenly sample each anchor-to-anchor segment, the denser side setting the count.
-
-    All segments at once, with ``np.linspace``'s arithmetic (``start + i * (delta / div)``,
-    the end exactly ``stop``; ``start + (i / div) * delta`` where the step underflows), so
-    the samples are bit for bit those of one ``linspace`` per segment.
-    """
-    start = anchors[:-1].T  # (2, S): stroke and view
-    delta = anchors[1:].T - start
-    longest = np.maximum(np.abs(delta[0]), np.abs(delta[1]))
-    counts = np.maximum(np.ceil(longest / spacing - 1e-6).astype(int) + 1, 3)
-    ends = np.cumsum(counts)
-    starts = ends - counts
-    segment = np.repeat(np.arange(counts.shape[0]), counts)
-    index = (np.arange(int(ends[-1])) - starts[segment]).astype(float)
-    div = (counts - 1).astype(float)
-    step = delta / div
-    if np.any(step == 0.0):
-        y = np.where(
-            step[:, segment] == 0.0,
-            (index / div[segment]) * delta[:, segment],
-            index * step[:, segment],
-        )
-    else:
-        y = index * step[:, segment]
-    y += start[:, segment]
-    y[:, ends - 1] = anchors[1:].T
-    return Samples(y[0], y[1], starts)
+    """Evenly sample each anchor-to-anchor segment, the denser side setting the count (at
+    least 3), bit for bit one ``np.linspace`` per segment."""
+    return Samples(*_sample_segments(np.ascontiguousarray(anchors, dtype=np.float64), spacing))
 
 
 def score_correspondence(

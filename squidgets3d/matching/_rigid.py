@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from squidgets3d.matching._score_kernels import fit_rotation
+
 # Tie-breaker towards the identity when the fit is degenerate (straight or tiny point sets):
-# a share of the covariance's trace added to its diagonal. It picks the smallest rotation
-# among equally good ones; being isotropic it keeps the fit equivariant under rigid motions.
+# a share of the covariance's size (Frobenius norm) added to its diagonal. It picks the
+# smallest rotation among equally good ones; being isotropic it keeps the fit equivariant
+# under rigid motions.
 _REGULARISATION = 1e-6
-_EYE3 = np.eye(3)
-_EYE3.flags.writeable = False
 
 
 def kabsch(
@@ -30,18 +31,9 @@ def kabsch(
         cs = w @ source
         ct = w @ target
         h = ((source - cs) * w[:, None]).T @ (target - ct)
-    rotation = _rotation_from_covariance(h)
+    rotation = np.empty((3, 3))
+    fit_rotation(np.array(h, dtype=np.float64), _REGULARISATION, rotation)  # h: a copy
     return rotation, ct - rotation @ cs
-
-
-def _rotation_from_covariance(h: np.ndarray) -> np.ndarray:
-    scale = float(np.sqrt(np.sum(h * h)))  # Frobenius: invariant under rotations
-    h = h + _EYE3 * (_REGULARISATION * scale + 1e-300)
-    u, _, vt = np.linalg.svd(h)
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    if d == 0.0:
-        d = 1.0
-    return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
 
 
 def rotation_angle(rotation: np.ndarray) -> np.ndarray | float:

@@ -44,12 +44,12 @@ def _det3(a):
 
 
 @numba.njit(cache=True)
-def _fit_rotation(h, regularisation, rotation):
+def fit_rotation(h, regularisation, rotation):
     """The rotation (into ``rotation``) of the Kabsch fit with covariance ``h (3, 3)``
-    (overwritten; source by target), as ``_rigid.kabsch`` but pulled towards no rotation by
-    ``regularisation`` (a share of the covariance's size added to its diagonal: a weakly
-    determined rotation, a straight segment's spin about itself, is then zero instead of
-    whatever the noise says); returns its angle [rad] (``_rigid.rotation_angle``)."""
+    (source by target; overwritten), pulled towards no rotation by ``regularisation`` (a
+    share of the covariance's size added to its diagonal; at least ``_rigid``'s tie-breaker:
+    a weakly determined rotation, a straight segment's spin about itself, is then zero
+    instead of whatever the noise says); returns its angle [rad] (``_rigid.rotation_angle``)."""
     scale = 0.0  # Frobenius: invariant under rotations
     for r in range(3):
         for c in range(3):
@@ -86,6 +86,28 @@ def _linspace(start, stop, count, index):
     if step == 0.0:  # the step underflowed
         return (index / div) * delta + start
     return index * step + start
+
+
+@numba.njit(cache=True)
+def sample_segments(anchors, spacing):
+    """Stroke and view arc lengths ``(s, u)`` of the samples of the segments between
+    consecutive ``anchors (a, 2)`` (evenly, the denser side setting the count, bit for bit one
+    ``np.linspace`` per segment) and ``starts``, the first sample of each segment."""
+    count = anchors.shape[0] - 1
+    starts = np.empty(count, dtype=np.int64)
+    total = 0
+    for j in range(count):
+        starts[j] = total
+        total += _segment_count(
+            anchors[j + 1, 0] - anchors[j, 0], anchors[j + 1, 1] - anchors[j, 1], spacing
+        )
+    s, u = np.empty(total), np.empty(total)
+    for j in range(count):
+        n = (starts[j + 1] if j + 1 < count else total) - starts[j]
+        for i in range(n):
+            s[starts[j] + i] = _linspace(anchors[j, 0], anchors[j + 1, 0], n, i)
+            u[starts[j] + i] = _linspace(anchors[j, 1], anchors[j + 1, 1], n, i)
+    return s, u, starts
 
 
 @numba.njit(cache=True)
@@ -137,7 +159,7 @@ def segment_fits(
                 h[r, c] = 0.0
                 for i in range(n):
                     h[r, c] += q[i, r] * p[i, c]
-        angles[j] = _fit_rotation(h, regularisation, rotation)
+        angles[j] = fit_rotation(h, regularisation, rotation)
         total = 0.0
         for i in range(n):
             for r in range(3):  # the residual R q - p, mapped by the metric
@@ -209,7 +231,7 @@ def corner_costs(
             for r in range(3):
                 for c in range(3):
                     h[r, c] = u_b[i, r] * v_b[c] + u_f[i, r] * v_f[c]
-            angle = _fit_rotation(h, regularisation, fitted)
+            angle = fit_rotation(h, regularisation, fitted)
             for c in range(3):
                 offset[c] = po[i, c] - qo[c]
             norm2 = 0.0
