@@ -88,13 +88,16 @@ def score_correspondence(
     corner, shape and spatial terms alone exceed ``limit`` (it cannot beat that energy)."""
     if sum([corner_energy, shape_energy]) > limit:
         return None
-    # Spatial energy over the fixed stroke samples (the pruning bound averages the same).
+    # Spatial energy over the fixed stroke samples (the pruning bound averages the same);
+    # samples within ``tol`` past the anchors count as matched.
+    window = _WINDOW_SHARE * float(stroke.params[-1]) + _WINDOW_FLOOR
+    tol = 1e-9 + 1e-6 * stroke.spacing
     c = np.ascontiguousarray  # one layout for every call: each new one compiles anew
-    spatial = translation * _spatial_mean(
+    mean = _spatial_mean(
         c(stroke.spatial), c(stroke.spatial_params), c(anchors), c(view.points), c(view.params),
-        c(curve.metric_polyline), c(metric), _WINDOW_SHARE * float(stroke.params[-1])
-        + _WINDOW_FLOOR, 1e-9 + 1e-6 * stroke.spacing,
+        c(curve.metric_polyline), c(metric), window, tol,
     )  # fmt: skip
+    spatial = translation * mean
     if sum([corner_energy, shape_energy, spatial]) > limit:
         # The rest only adds: this correspondence cannot beat ``limit`` (the total sums the
         # same terms in the same order, and rounding is monotonic).
