@@ -54,11 +54,17 @@ def fit_arc_map(
 
 
 @numba.njit(cache=True)
-def _median(x):
-    """``np.median`` of a non-empty NaN-free ``x`` (sorted in place)."""
-    x.sort()
-    half = x.shape[0] // 2
-    if x.shape[0] % 2:
+def _median(x, count):
+    """``np.median`` of the first ``count > 0`` of ``x`` (NaN-free; sorted in place by
+    insertion, the arrays are short: ``np.sort`` would add much to the compile time)."""
+    for i in range(1, count):
+        value, j = x[i], i
+        while j > 0 and x[j - 1] > value:
+            x[j] = x[j - 1]
+            j -= 1
+        x[j] = value
+    half = count // 2
+    if count % 2:
         return x[half]
     return (x[half - 1] + x[half]) / 2.0
 
@@ -68,26 +74,27 @@ def _fit(s, u, length, open_ends, spacing, signed, penalty, slope_lo, slope_hi):
     """:func:`fit_arc_map` (compiled: numpy's per-call overhead was the cost), returning
     ``(direction, slope, offset)``; ``signed`` the slopes tried (both directions) and
     ``penalty`` their cost factors."""
+    # The samples whose closest points are not at an open view's ends (all if under two).
     n = s.shape[0]
-    valid = np.ones(n, dtype=np.bool_)
-    if open_ends:
-        inner = 0
-        for i in range(n):
-            valid[i] = u[i] > 0.25 * spacing and u[i] < length - 0.25 * spacing
-            inner += valid[i]
-        if inner < 2:
-            valid[:] = True
-    sv, uv = s[valid], u[valid]
-    count = sv.shape[0]
-    residual, spread_of = np.empty(count), np.empty(count)
+    inner = 0
+    for i in range(n):
+        inner += open_ends and u[i] > 0.25 * spacing and u[i] < length - 0.25 * spacing
+    sv, uv = np.empty(n), np.empty(n)
+    count = 0
+    for i in range(n):
+        if inner < 2 or (u[i] > 0.25 * spacing and u[i] < length - 0.25 * spacing):
+            sv[count], uv[count] = s[i], u[i]
+            count += 1
+    residual, work = np.empty(count), np.empty(count)
     pick, best, pick_offset, pick_spread = 0, np.inf, 0.0, 0.0
     for r in range(signed.shape[0]):
         for i in range(count):
             residual[i] = uv[i] - signed[r] * sv[i]
-        offset = _median(residual.copy())
+            work[i] = residual[i]
+        offset = _median(work, count)
         for i in range(count):
-            spread_of[i] = abs(residual[i] - offset)
-        spread = _median(spread_of)
+            work[i] = abs(residual[i] - offset)
+        spread = _median(work, count)
         cost = (spread + 0.05 * spacing) * penalty[r]
         if cost < best:  # the first of equal costs, as ``argmin``
             pick, best, pick_offset, pick_spread = r, cost, offset, spread

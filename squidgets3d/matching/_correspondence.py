@@ -129,7 +129,10 @@ def _corner_dp(a, b, costs, length_p, length_q, corner, shape, margin):
                 parent[i, j, 0], parent[i, j, 1] = best_i, best_j
                 shape_part[i, j] = shape_part[best_i, best_j] + best_disparity
             final[i, j] = total[i, j] + end
-    last = np.argmin(final)
+    last = 0  # the first least, as ``argmin``
+    for index in range(1, m * k):
+        if final[index // k, index % k] < final[last // k, last % k]:
+            last = index
     i, j = last // k, last % k
     energy = final[i, j]
     shape_energy = shape_part[i, j] + shape * max(0.0, (length_p - a[i]) - (length_q - b[j]))

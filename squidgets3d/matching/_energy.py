@@ -189,22 +189,31 @@ def _windowed_kernel(points, params, probes, u, window, u_lo, u_hi):
 
 
 @numba.njit(cache=True)
-def _interp(x, xp, fp):
-    """``np.interp(x, xp, fp)`` of a scalar ``x``, sorted ``xp`` (same arithmetic)."""
-    last = xp.shape[0] - 1
-    if x > xp[last]:
-        return fp[last]
-    if x < xp[0]:
-        return fp[0]
-    j = np.searchsorted(xp, x, side="right") - 1  # xp[j] <= x < xp[j + 1]
-    if j == last or x == xp[j]:
-        return fp[j]
-    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
-    y = slope * (x - xp[j]) + fp[j]
+def _interp(x, anchors):
+    """``np.interp(x, anchors[:, 0], anchors[:, 1])`` of a scalar ``x`` and anchors sorted by
+    their first column (the same arithmetic; a binary search by hand: ``np.searchsorted``
+    would add to the compile time)."""
+    last = anchors.shape[0] - 1
+    if x > anchors[last, 0]:
+        return anchors[last, 1]
+    if x < anchors[0, 0]:
+        return anchors[0, 1]
+    j, hi = 0, last  # the last anchor at or below x: anchors[j, 0] <= x < anchors[j + 1, 0]
+    while j < hi:
+        mid = (j + hi + 1) // 2
+        if anchors[mid, 0] <= x:
+            j = mid
+        else:
+            hi = mid - 1
+    if j == last or x == anchors[j, 0]:
+        return anchors[j, 1]
+    x0, x1, y0, y1 = anchors[j, 0], anchors[j + 1, 0], anchors[j, 1], anchors[j + 1, 1]
+    slope = (y1 - y0) / (x1 - x0)
+    y = slope * (x - x0) + y0
     if np.isnan(y):
-        y = slope * (x - xp[j + 1]) + fp[j + 1]
-        if np.isnan(y) and fp[j] == fp[j + 1]:
-            y = fp[j]
+        y = slope * (x - x1) + y1
+        if np.isnan(y) and y0 == y1:
+            y = y0
     return y
 
 
@@ -233,23 +242,23 @@ def _spatial_mean(
     reliable cue in busy scenes); the others from the whole curve (``curve_points`` already
     mapped)."""
     k, last = samples.shape[0], anchors.shape[0] - 1
-    inside = np.empty(k, dtype=np.bool_)
+    lo, hi = anchors[0, 0] - tol, anchors[last, 0] + tol
     count = 0
     for i in range(k):
-        s = sample_params[i]
-        inside[i] = s >= anchors[0, 0] - tol and s <= anchors[last, 0] + tol
-        count += inside[i]
+        count += lo <= sample_params[i] <= hi
     probes = _mapped(samples, metric)
     near, far = np.empty((count, 3)), np.empty((k - count, 3))
     u = np.empty(count)
     kn, kf = 0, 0
     for i in range(k):
-        if inside[i]:
-            near[kn] = probes[i]
-            u[kn] = _interp(sample_params[i], anchors[:, 0], anchors[:, 1])
+        if lo <= sample_params[i] <= hi:
+            for c in range(3):
+                near[kn, c] = probes[i, c]
+            u[kn] = _interp(sample_params[i], anchors)
             kn += 1
         else:
-            far[kf] = probes[i]
+            for c in range(3):
+                far[kf, c] = probes[i, c]
             kf += 1
     total = 0.0
     if count:

@@ -26,7 +26,16 @@ def _at_arc_length(points, params, q, out):
             out[c] = points[0, c]
         return
     q = min(max(q, 0.0), params[n - 1])
-    index = np.searchsorted(params[1 : n - 1], q, side="right")
+    # The segment: the last vertex at or below the query, clipped to [0, n - 2] (as the
+    # parameters are sorted, the count of the inner ones at or below it; a binary search by
+    # hand: ``np.searchsorted`` would add to the compile time).
+    index, hi = 0, n - 2
+    while index < hi:
+        mid = (index + hi) // 2
+        if params[mid + 1] <= q:
+            index = mid + 1
+        else:
+            hi = mid
     start = params[index]
     seg = params[index + 1] - start
     frac = (q - start) / seg if seg > 0.0 else 0.0
