@@ -78,7 +78,8 @@ def _fit(s, u, length, open_ends, spacing, signed, penalty, slope_lo, slope_hi):
     n = s.shape[0]
     inner = 0
     for i in range(n):
-        inner += open_ends and u[i] > 0.25 * spacing and u[i] < length - 0.25 * spacing
+        if open_ends and u[i] > 0.25 * spacing and u[i] < length - 0.25 * spacing:
+            inner += 1
     sv, uv = np.empty(n), np.empty(n)
     count = 0
     for i in range(n):

@@ -96,7 +96,7 @@ def _corner_dp(a, b, costs, length_p, length_q, corner, shape, margin):
     first in row-major order of (stroke, view) corner, as ``argmin`` would."""
     m, k = a.shape[0], b.shape[0]
     total, shape_part = np.empty((m, k)), np.empty((m, k))
-    parent = np.full((m, k, 2), -1)
+    parent_i, parent_j = np.empty((m, k), dtype=np.int64), np.empty((m, k), dtype=np.int64)
     final = np.empty((m, k))
     for i in range(m):
         after_reach = length_p - a[i]
@@ -113,6 +113,7 @@ def _corner_dp(a, b, costs, length_p, length_q, corner, shape, margin):
             start = corner * (i + before) + shape * max(0.0, a[i] - b[j])
             end = corner * ((m - 1 - i) + after) + shape * max(0.0, after_reach - (length_q - b[j]))
             total[i, j] = costs[i, j] + start
+            parent_i[i, j], parent_j[i, j] = -1, -1
             shape_part[i, j] = shape * max(0.0, a[i] - b[j])
             # The best transition from every earlier pair (i' < i, j' < j).
             best, best_i, best_j, best_disparity = np.inf, 0, 0, 0.0
@@ -126,7 +127,7 @@ def _corner_dp(a, b, costs, length_p, length_q, corner, shape, margin):
             best += costs[i, j]
             if best < total[i, j]:
                 total[i, j] = best
-                parent[i, j, 0], parent[i, j, 1] = best_i, best_j
+                parent_i[i, j], parent_j[i, j] = best_i, best_j
                 shape_part[i, j] = shape_part[best_i, best_j] + best_disparity
             final[i, j] = total[i, j] + end
     last = 0  # the first least, as ``argmin``
@@ -137,12 +138,12 @@ def _corner_dp(a, b, costs, length_p, length_q, corner, shape, margin):
     energy = final[i, j]
     shape_energy = shape_part[i, j] + shape * max(0.0, (length_p - a[i]) - (length_q - b[j]))
     chain = 1
-    while parent[i, j, 0] >= 0:
-        i, j = parent[i, j, 0], parent[i, j, 1]
+    while parent_i[i, j] >= 0:
+        i, j = parent_i[i, j], parent_j[i, j]
         chain += 1
     pairs = np.empty((chain, 2), dtype=np.int64)
     i, j = last // k, last % k
     for c in range(chain - 1, -1, -1):
         pairs[c, 0], pairs[c, 1] = i, j
-        i, j = parent[i, j, 0], parent[i, j, 1]
+        i, j = parent_i[i, j], parent_j[i, j]
     return pairs, energy, shape_energy
