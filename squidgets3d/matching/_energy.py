@@ -7,6 +7,9 @@ segment's share of the matched stroke). The spatial energy is ``translation`` ti
 distance of fixed stroke samples from the matched part of the curve (samples beyond the
 matched part: from the whole curve), in the depth metric when the eye is known: spatial
 proximity, the paper's most reliable cue in scenes with many curves.
+
+Both are compiled (numba): the segments' fits in ``_score_kernels``, the spatial distances
+here.
 """
 
 from __future__ import annotations
@@ -135,7 +138,8 @@ def _windowed_distances(
     return _windowed_kernel(view.points @ metric.T, params, probes, u, window, u_lo, u_hi)
 
 
-# Compiled (numba): numpy's per-call overhead was most of the cost on these sizes.
+# Compiled (numba): numpy's per-call overhead was most of the cost on these sizes. No
+# fast-math; the arithmetic of the numpy definitions, element by element.
 
 
 @numba.njit(cache=True)

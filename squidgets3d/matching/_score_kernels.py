@@ -1,7 +1,7 @@
-"""Compiled kernels of the correspondence energies: the segments' rigid fits of
-``_energy.score_correspondence`` and the corner frames' rotations of
-``_correspondence.corner_costs_many`` (the arrays are tiny: numpy's per-call overhead was the
-cost).
+"""Compiled kernels of the correspondence energies: the segments' sampling and rigid fits
+of ``_energy.score_correspondence``, the corner costs of ``_correspondence.corner_costs_many``
+and the regularised Kabsch rotation they share with ``_rigid.kabsch`` (the arrays are tiny:
+numpy's per-call overhead was the cost).
 
 Scalar loops, the small products by hand, only the 3 x 3 SVD from ``np.linalg`` (as in
 ``_icp_kernels``: array expressions would multiply the compile time). One file and constants
