@@ -53,8 +53,8 @@ def _anchors_from_map(arc: ArcMap, length_p: float, length_q: float) -> np.ndarr
     s1 = min(max(float((length_q - d) / k), 0.0), length_p)
     if s1 <= s0:  # no overlap: keep a degenerate match at the nearest end
         s0 = s1 = min(max(s0, 0.0), length_p)
-    u = np.minimum(np.maximum(np.array([k * s0 + d, k * s1 + d]), 0.0), length_q)
-    return np.array([[s0, u[0]], [s1, u[1]]])
+    u0, u1 = (min(max(k * s + d, 0.0), length_q) for s in (s0, s1))
+    return np.array([[s0, u0], [s1, u1]])
 
 
 def _corners_inside(b: np.ndarray, lo: float, hi: float, margin: float) -> int:
@@ -243,7 +243,7 @@ def _score_arc_map(
         view, b = views[direction]
         candidates = [views[1.0], views[-1.0]]
     anchors = _anchors_from_map(arc, length_p, length_q)
-    ds, du = np.diff(anchors, axis=0)[0]
+    ds, du = (anchors[1] - anchors[0]).tolist()
     scored = score_correspondence(
         stroke,
         view,
