@@ -130,28 +130,21 @@ def segment_fits(
     the stroke's about their centroids. Returns the rotation angle [rad] and the mean
     squared residual [m^2] (in the depth ``metric``) of the fits, averaged over the segments
     weighted by their share of the matched stroke (equally if it has length 0)."""
-    count = anchors.shape[0] - 1
-    angles, mse = np.empty(count), np.empty(count)
-    longest = 0
+    s, u, starts = sample_segments(anchors, spacing)
+    count = starts.shape[0]
+    ends = np.empty(count, dtype=np.int64)
     for j in range(count):
-        longest = max(
-            longest,
-            _segment_count(
-                anchors[j + 1, 0] - anchors[j, 0], anchors[j + 1, 1] - anchors[j, 1], spacing
-            ),
-        )
-    p, q = np.empty((longest, 3)), np.empty((longest, 3))
+        ends[j] = starts[j + 1] if j + 1 < count else s.shape[0]
+    angles, mse = np.empty(count), np.empty(count)
+    p, q = np.empty((s.shape[0], 3)), np.empty((s.shape[0], 3))
     p_mean, q_mean = np.empty(3), np.empty(3)
     h, rotation, err = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
     for j in range(count):
-        n = _segment_count(
-            anchors[j + 1, 0] - anchors[j, 0], anchors[j + 1, 1] - anchors[j, 1], spacing
-        )
+        # The segment's samples, from the start of the buffers.
+        n = ends[j] - starts[j]
         for i in range(n):
-            s = _linspace(anchors[j, 0], anchors[j + 1, 0], n, i)
-            u = _linspace(anchors[j, 1], anchors[j + 1, 1], n, i)
-            _at_arc_length(stroke_points, stroke_params, s, p[i])
-            _at_arc_length(view_points, view_params, u, q[i])
+            _at_arc_length(stroke_points, stroke_params, s[starts[j] + i], p[i])
+            _at_arc_length(view_points, view_params, u[starts[j] + i], q[i])
         for c in range(3):
             p_mean[c], q_mean[c] = 0.0, 0.0
             for i in range(n):
