@@ -51,13 +51,3 @@ def _at_arc_length(points, params, query):
         for c in range(d):
             out[i, c] = points[index, c] + frac * (points[index + 1, c] - points[index, c])
     return out
-
-
-def median_rows(x: np.ndarray) -> np.ndarray:
-    """``np.median(x, axis=1)`` of a NaN-free ``(r, n)`` array (same values, less overhead)."""
-    n = x.shape[1]
-    half = n // 2
-    if n % 2:
-        return np.partition(x, half, axis=1)[:, half]
-    part = np.partition(x, [half - 1, half], axis=1)
-    return (part[:, half - 1] + part[:, half]) / 2.0
