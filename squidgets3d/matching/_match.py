@@ -152,7 +152,7 @@ def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:
 def _match_centred(
     checked: CheckedInput, origin: np.ndarray, weights: MatchWeights, prune: bool
 ) -> list[CurveMatch]:
-    """:func:`match_curves` on input relative to ``origin`` (``checked.columns`` is not: the
+    """:func:`match_curves` on input relative to ``origin`` (``checked.stacked`` is not: the
     curves that matter are moved as needed)."""
     points = _drop_repeats(checked.stroke)
     metric = depth_metric(checked.eye, points.mean(axis=0), weights.depth)
@@ -162,12 +162,13 @@ def _match_centred(
         bounds = (
             energy_lower_bounds(
                 click[None, :],
-                checked.arrays,
-                checked.columns,
+                checked.stacked,
                 origin,
                 checked.starts,
+                checked.low,
+                checked.high,
                 checked.longest,
-                _metric_or_none(metric),
+                metric,
                 weights.translation,
             )
             if prune
@@ -362,12 +363,13 @@ def _coarse_bounds(
     )
     return energy_lower_bounds(
         prepared.spatial,
-        checked.arrays,
-        checked.columns,
+        checked.stacked,
         origin,
         checked.starts,
+        checked.low,
+        checked.high,
         checked.longest + view_spacing,
-        _metric_or_none(metric),
+        metric,
         weights.translation,
         limit,
     )
@@ -382,10 +384,6 @@ def _drop_repeats(points: np.ndarray) -> np.ndarray:
     keep[0] = True
     np.greater(np.sqrt(np.add.reduce(steps * steps, axis=1)), 0.0, out=keep[1:])
     return points[keep]
-
-
-def _metric_or_none(metric: np.ndarray) -> np.ndarray | None:
-    return None if np.array_equal(metric, np.eye(3)) else metric
 
 
 def _geometry(curve: np.ndarray, closed: bool, metric: np.ndarray) -> CurveGeometry:

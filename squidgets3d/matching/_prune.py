@@ -8,8 +8,8 @@ half its longest segment, so
 
     energy >= translation * mean_k max(0, min_v |W p_k - W v| - (max_seg + h) / 2).
 
-All curves are bounded together with one matrix product. Before it, a coarser bound per
-curve, from the sphere (centre ``c``, radius ``r``) around its bounding box,
+Each curve is bounded in one compiled pass over its vertices (``_prune_kernels``). Before
+it, a coarser bound per curve, from the sphere (centre ``c``, radius ``r``) around its bounding box,
 ``|W p - W v| >= |W p - W c| - r`` as the metric never lengthens a vector, leaves out curves
 that cannot reach ``limit``: they keep the coarse bound, which already exceeds it, so which
 curves are matched, and in which order, does not change. Curves are then matched in order
@@ -21,15 +21,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from squidgets3d.matching._prune_kernels import curve_bounds
+
 
 def energy_lower_bounds(
     samples: np.ndarray,
-    curves: list[np.ndarray],
-    columns: np.ndarray,
+    stacked: np.ndarray,
     origin: np.ndarray,
     starts: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
     longest: np.ndarray,
-    metric: np.ndarray | None,
+    metric: np.ndarray,
     translation: float,
     limit: float = np.inf,
 ) -> np.ndarray:
@@ -38,73 +41,33 @@ def energy_lower_bounds(
     Args:
         samples: ``(k, 3)`` [m] the stroke samples of the spatial energy, relative to
             ``origin``.
-        curves: the ``C`` curves' vertices ``(m_i, 3)`` [m] (not relative to ``origin``:
-            only the vertices that matter are moved).
-        columns: ``(3, N)`` all their vertices, curve after curve, as coordinate rows.
+        stacked: ``(N, 3)`` all the curves' vertices, curve after curve (not relative to
+            ``origin``).
         origin: ``(3,)`` [m] the stroke's centre, which the computation is relative to.
-        starts: ``(C,)`` index of each curve's first vertex in ``columns``.
+        starts: ``(C,)`` index of each curve's first vertex in ``stacked``.
+        low, high: ``(C, 3)`` [m] the corners of each curve's bounding box (not relative to
+            ``origin``).
         longest: ``(C,)`` [m] each curve's longest segment (the closing one included), plus
             the spacing of its resampling when the energy measures distances to that. The
             depth metric only shortens segments, so this bounds their mapped length too.
-        metric: ``(3, 3)`` depth metric, or None for the identity.
+        metric: ``(3, 3)`` the depth metric.
         translation: the translation weight [1/m].
         limit: curves whose coarse bound exceeds this may get the coarse bound (still above
             ``limit``, and a lower bound) instead of the finer one.
     """
-    probes = samples if metric is None else samples @ metric.T
-    if np.isfinite(limit) and starts.shape[0] > 1:
-        # The sphere around each curve's bounding box (row-wise reductions, no per-vertex
-        # work; min(x) - o is exactly min(x - o), rounding being monotonic).
-        low = np.minimum.reduceat(columns, starts, axis=1).T - origin
-        high = np.maximum.reduceat(columns, starts, axis=1).T - origin
-        centres = 0.5 * (low + high)
-        radii = 0.5 * np.sqrt(np.einsum("ci,ci->c", high - low, high - low))
-        mapped = centres if metric is None else centres @ metric.T
-        gaps = probes[:, None, :] - mapped[None, :, :]
-        coarse_slack = (
-            np.sqrt(np.einsum("kci,kci->kc", gaps, gaps)) - radii[None, :] - 0.5 * longest[None, :]
-        )
-        coarse = translation * np.maximum(coarse_slack, 0.0).mean(axis=0) * (1.0 - 1e-6) - 1e-9
-        near = coarse <= limit
-        if not near.all():
-            bounds = coarse
-            if near.any():
-                keep = np.flatnonzero(near)
-                counts = np.array([curves[c].shape[0] for c in keep])
-                bounds[keep] = _fine_bounds(
-                    probes,
-                    np.concatenate([curves[c] for c in keep]) - origin,
-                    np.concatenate([[0], np.cumsum(counts)[:-1]]),
-                    longest[keep],
-                    metric,
-                    translation,
-                )
-            return bounds
-    return _fine_bounds(
-        probes, np.concatenate(curves) - origin, starts, longest, metric, translation
+    probes = np.ascontiguousarray((samples @ metric.T).T)
+    return curve_bounds(
+        probes,
+        stacked,
+        starts,
+        low,
+        high,
+        origin,
+        np.ascontiguousarray(metric, dtype=np.float64),
+        np.ascontiguousarray(longest, dtype=np.float64),
+        float(translation),
+        float(limit),
     )
-
-
-def _fine_bounds(
-    probes: np.ndarray,
-    stacked: np.ndarray,
-    starts: np.ndarray,
-    longest: np.ndarray,
-    metric: np.ndarray | None,
-    translation: float,
-) -> np.ndarray:
-    """The vertex bound of the module docstring; ``probes`` already mapped by the metric."""
-    vertices = stacked if metric is None else stacked @ metric.T
-    # min_v |p - v|^2 = |p|^2 + min_v (|v|^2 - 2 p.v): the row constant is added after the
-    # minimum, the rest is built in place (one (k, N) array).
-    d2 = probes @ vertices.T
-    d2 *= -2.0
-    d2 += np.einsum("ij,ij->i", vertices, vertices)[None, :]
-    nearest = np.minimum.reduceat(d2, starts, axis=1)
-    nearest += np.einsum("ij,ij->i", probes, probes)[:, None]
-    slack = np.sqrt(np.maximum(nearest, 0.0)) - 0.5 * longest[None, :]
-    # A little below the exact bound, for floating-point rounding of the energies.
-    return translation * np.maximum(slack, 0.0).mean(axis=0) * (1.0 - 1e-9) - 1e-12
 
 
 def refined_lower_bounds(

@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from squidgets3d.errors import MatchInputError
+from squidgets3d.matching._validate_kernels import curve_summaries
 from squidgets3d.matching._weights import MatchWeights
 
 _BOOL_TYPES = {bool, np.bool_}
@@ -17,19 +18,22 @@ _BOOL_TYPES = {bool, np.bool_}
 
 class CheckedInput(NamedTuple):
     """Validated input: ``stroke (n, 3)``, ``curves`` list of ``(m_i, 3)`` (also kept as
-    ``arrays``: the matcher replaces ``curves`` by centred ones), their vertices as coordinate
-    rows ``columns (3, N)`` with ``starts (C,)``, ``closed (C,)`` bools, the ``longest (C,)``
-    segment of each curve [m] and its ``lengths (C,)`` [m] (closing segment included),
-    ``eye (3,)`` or None, ``top_k``, ``max_energy``."""
+    ``arrays``: the matcher replaces ``curves`` by centred ones), their vertices one curve
+    after another ``stacked (N, 3)`` with each curve's first row ``starts (C,)``, ``closed
+    (C,)`` bools, the ``longest (C,)`` segment of each curve [m] and its ``lengths (C,)`` [m]
+    (closing segment included), the corners ``low``, ``high`` ``(C, 3)`` of their bounding
+    boxes, ``eye (3,)`` or None, ``top_k``, ``max_energy``."""
 
     stroke: np.ndarray
     curves: Sequence[np.ndarray]
     arrays: list[np.ndarray]
-    columns: np.ndarray
+    stacked: np.ndarray
     starts: np.ndarray
     closed: np.ndarray
     longest: np.ndarray
     lengths: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
     eye: np.ndarray | None
     top_k: int | None
     max_energy: float
@@ -42,17 +46,19 @@ def _float_array(value: npt.ArrayLike, name: str) -> np.ndarray:
         raise MatchInputError(f"{name}: expected numbers, got {type(value).__name__}") from exc
 
 
-def _curve_arrays(curves: Sequence[npt.ArrayLike]) -> list[np.ndarray]:
-    """The curves as float arrays ``(m_i, 3)``, ``m_i >= 2``."""
+def _curve_arrays(curves: Sequence[npt.ArrayLike]) -> tuple[list[np.ndarray], np.ndarray]:
+    """The curves as float arrays ``(m_i, 3)``, ``m_i >= 2``, and their sizes ``m_i``."""
     arrays = [
         c if type(c) is np.ndarray and c.dtype == np.float64 else _float_array(c, f"curves[{i}]")
         for i, c in enumerate(curves)
     ]
+    sizes = np.empty(len(arrays), dtype=np.int64)
     for i, array in enumerate(arrays):
         shape = array.shape
         if len(shape) != 2 or shape[1] != 3 or shape[0] < 2:
             raise MatchInputError(f"curves[{i}]: expected an (m, 3) array with m >= 2, got {shape}")
-    return arrays
+        sizes[i] = shape[0]
+    return arrays, sizes
 
 
 def check_inputs(
@@ -78,22 +84,13 @@ def check_inputs(
         raise MatchInputError(f"curves: expected a sequence, got {type(curves).__name__}") from exc
     if count == 0:
         raise MatchInputError("curves: expected at least one curve, got an empty sequence")
-    arrays = _curve_arrays(curves)
-    # Coordinate rows (3, N): elementwise work on (N, 3) runs a 3-long inner loop, much slower.
-    columns = np.concatenate([a.T for a in arrays], axis=1)
-    sizes = np.array([a.shape[0] for a in arrays])
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    if not np.isfinite(columns.sum()):  # finite when all are (unless it overflows)
-        bad = [i for i, a in enumerate(arrays) if not np.all(np.isfinite(a))]
-        if bad:
-            raise MatchInputError(f"curves[{bad[0]}]: contains NaN or infinite values")
-    diffs = columns[:, 1:] - columns[:, :-1]  # ``np.diff``
-    diffs *= diffs
-    steps = diffs[0] + diffs[1]
-    steps += diffs[2]
-    np.sqrt(steps, out=steps)
-    steps[starts[1:] - 1] = 0.0  # no step between curves
-    lengths = np.add.reduceat(np.append(steps, 0.0), starts)
+    arrays, sizes = _curve_arrays(curves)
+    stacked = np.concatenate(arrays)
+    starts = np.zeros(count, dtype=np.int64)
+    np.cumsum(sizes[:-1], out=starts[1:])
+    bad, lengths, longest, closing, low, high = curve_summaries(stacked, starts)
+    if bad >= 0:
+        raise MatchInputError(f"curves[{bad}]: contains NaN or infinite values")
     if np.any(lengths <= 0.0):
         bad = int(np.flatnonzero(lengths <= 0.0)[0])
         raise MatchInputError(f"curves[{bad}]: zero-length curve (all points coincide)")
@@ -128,20 +125,19 @@ def check_inputs(
     limit = weights.max_energy if max_energy is None else max_energy
     if not isinstance(limit, int | float | np.floating) or math.isnan(limit):
         raise MatchInputError(f"max_energy: expected None or a number, got {max_energy!r}")
-    ends = np.append(starts[1:], columns.shape[1]) - 1
-    longest = np.maximum.reduceat(np.append(steps, 0.0), starts)
-    closing = np.linalg.norm((columns[:, ends] - columns[:, starts]).T, axis=1)
     longest = np.where(flags, np.maximum(longest, closing), longest)
     lengths = np.where(flags, lengths + closing, lengths)
     return CheckedInput(
         points,
         arrays,
         arrays,
-        columns,
+        stacked,
         starts,
         flags,
         longest,
         lengths,
+        low,
+        high,
         eye_array,
         None if top_k is None else int(top_k),
         float(limit),

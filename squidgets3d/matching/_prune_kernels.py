@@ -1,0 +1,85 @@
+"""Compiled kernel of ``_prune.energy_lower_bounds``: the bounding-sphere and vertex bounds of
+every curve in one pass over the vertices (numpy's reductions over all curves' vertices, and
+its per-call overhead, were most of the cost).
+
+Kept to this file: numba's on-disk cache is rebuilt only when this file changes. No fast-math.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _mapped(metric, x, y, z, out):
+    """``out = metric @ (x, y, z)``."""
+    for r in range(3):
+        out[r] = metric[r, 0] * x + metric[r, 1] * y + metric[r, 2] * z
+
+
+@numba.njit(cache=True)
+def _sphere_bound(probes, low, high, origin, metric, half_longest, translation):
+    """The bound from the sphere around the curve's bounding box ``low``, ``high`` ``(3,)``
+    (``_prune``'s docstring): ``|W p - W v| >= |W p - W c| - r``, ``c`` its centre and ``r``
+    its radius."""
+    diameter2 = 0.0
+    middle = np.empty(3)
+    for c in range(3):  # min(x) - o is exactly min(x - o): rounding is monotonic
+        a, b = low[c] - origin[c], high[c] - origin[c]
+        diameter2 += (b - a) * (b - a)
+        middle[c] = 0.5 * (a + b)
+    centre = np.empty(3)
+    _mapped(metric, middle[0], middle[1], middle[2], centre)
+    total = 0.0
+    for k in range(probes.shape[1]):
+        gap2 = 0.0
+        for c in range(3):
+            gap2 += (probes[c, k] - centre[c]) * (probes[c, k] - centre[c])
+        total += max(np.sqrt(gap2) - 0.5 * np.sqrt(diameter2) - half_longest, 0.0)
+    return translation * total / probes.shape[1] * (1.0 - 1e-6) - 1e-9
+
+
+@numba.njit(cache=True)
+def _vertex_bound(probes, stacked, start, end, origin, metric, half_longest, translation):
+    """The bound from each probe's nearest vertex: ``min_v |W p - W v| - (max_seg + h) / 2``."""
+    count = probes.shape[1]
+    nearest = np.full(count, np.inf)
+    vertex = np.empty(3)
+    for i in range(start, end):
+        _mapped(metric, stacked[i, 0] - origin[0], stacked[i, 1] - origin[1],
+                stacked[i, 2] - origin[2], vertex)  # fmt: skip
+        for k in range(count):  # a pass over the probes: it vectorises
+            dx, dy, dz = (
+                probes[0, k] - vertex[0],
+                probes[1, k] - vertex[1],
+                probes[2, k] - vertex[2],
+            )
+            nearest[k] = min(nearest[k], dx * dx + dy * dy + dz * dz)
+    total = 0.0
+    for k in range(count):
+        total += max(np.sqrt(nearest[k]) - half_longest, 0.0)
+    # A little below the exact bound, for floating-point rounding of the energies.
+    return translation * total / count * (1.0 - 1e-9) - 1e-12
+
+
+@numba.njit(cache=True)
+def curve_bounds(probes, stacked, starts, low, high, origin, metric, longest, translation, limit):
+    """Lower bounds ``(C,)`` of the curves ``k``, the rows ``starts[k]:starts[k + 1]`` of
+    ``stacked (N, 3)`` (taken relative to ``origin (3,)`` and mapped by ``metric (3, 3)``)
+    with bounding boxes ``low``, ``high`` ``(C, 3)``, from the probes ``(3, K)`` (mapped):
+    the vertex bound, or the sphere bound where that exceeds a finite ``limit`` (with more
+    than one curve)."""
+    count, total = starts.shape[0], stacked.shape[0]
+    coarse = np.isfinite(limit) and count > 1
+    bounds = np.empty(count)
+    for k in range(count):
+        start = starts[k]
+        end = starts[k + 1] if k + 1 < count else total
+        half = 0.5 * longest[k]
+        if coarse:
+            bounds[k] = _sphere_bound(probes, low[k], high[k], origin, metric, half, translation)
+            if bounds[k] > limit:
+                continue
+        bounds[k] = _vertex_bound(probes, stacked, start, end, origin, metric, half, translation)
+    return bounds
