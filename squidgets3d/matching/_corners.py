@@ -14,9 +14,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d
 
-from squidgets3d.matching._rigid import cross
+from squidgets3d.matching._corners_kernels import pick_corners, sharp_peaks, turn_parts
 
 # Scale of the turn measurement as a share of the polyline's length.
 _RELATIVE_SCALE = 0.025
@@ -42,20 +41,6 @@ class Corners(NamedTuple):
     angles: np.ndarray
 
 
-def _turning(points: np.ndarray, k: int) -> np.ndarray:
-    """Turning angle [rad] at each sample between chords to ``k`` samples back and ahead."""
-    n = points.shape[0]
-    angles = np.zeros(n)
-    if n < 2 * k + 1:
-        return angles
-    back = points[k:-k] - points[: n - 2 * k]
-    ahead = points[2 * k :] - points[k:-k]
-    dot = np.einsum("ij,ij->i", back, ahead)
-    sine = np.linalg.norm(cross(back, ahead), axis=1)
-    angles[k:-k] = np.arctan2(sine, dot)
-    return angles
-
-
 def _sharp_peaks(
     points: np.ndarray, params: np.ndarray, spacing: float, min_angle: float, corner_scale: float
 ) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
@@ -71,17 +56,14 @@ def _sharp_peaks(
     k = max(4, round(scale / spacing))
     if n < 2 * k + 1:
         return none
-    full = _turning(points, k)
-    strong = full >= min_angle
-    if not np.any(strong):
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    full = np.arctan2(*turn_parts(points, k))
+    if not np.any(full >= min_angle):
         return (*none[:3], full)
-    half = _turning(points, k // 2)
-    # Local maxima of the turn within +-k samples (the window's maximum, -1 beyond the ends).
-    peak = full >= maximum_filter1d(full, 2 * k + 1, mode="constant", cval=-1.0)
-    # Sharp: the half-scale turn near the peak (it may peak a sample off) keeps most of it.
-    h = k // 2
-    sharp = maximum_filter1d(half, 2 * h + 1, mode="constant", cval=0.0)
-    candidates = np.flatnonzero(strong & peak & (sharp >= _SHARPNESS * full))
+    half = np.arctan2(*turn_parts(points, k // 2))
+    # Local maxima of the turn within +-k samples; sharp: the half-scale turn near the peak
+    # (it may peak a sample off) keeps most of it.
+    candidates = sharp_peaks(full, half, k, float(min_angle), _SHARPNESS)
     return candidates, full[candidates], k, full
 
 
@@ -133,32 +115,17 @@ def detect_corners(
         corner_scale: [m] least scale of the turn measurement.
     """
     length = float(params[-1])
-    candidates, angles, k, full = _sharp_peaks(points, params, spacing, min_angle, corner_scale)
+    candidates, _, k, full = _sharp_peaks(points, params, spacing, min_angle, corner_scale)
     if candidates.size == 0:
         return Corners(np.zeros(0, dtype=int), np.zeros(0), np.zeros(0))
     margin = max(k * spacing, _END_SHARE * length)
-    inside = (params[candidates] >= margin) & (params[candidates] <= length - margin)
-    candidates, angles = candidates[inside], angles[inside]
-    # Non-maximum suppression: strongest first, none within k samples of a kept one.
-    kept: list[int] = []
-    for order in np.argsort(-angles, kind="stable"):
-        index = int(candidates[order])
-        if all(abs(index - other) > k for other in kept):
-            kept.append(index)
-        if len(kept) == MAX_CORNERS:
-            break
-    indices = np.array(sorted(kept), dtype=int)
-    return Corners(indices, params[indices] + spacing * _tent_offsets(full, indices), full[indices])
-
-
-def _tent_offsets(turn: np.ndarray, indices: np.ndarray) -> np.ndarray:
-    """Sub-sample offsets ``(c,)`` [samples] of the turn peaks, fitting a tent (the turn of a
-    sharp corner falls off linearly on both sides), within half a sample."""
-    if indices.size == 0:
-        return np.zeros(0)
-    left = turn[np.maximum(indices - 1, 0)]
-    mid = turn[indices]
-    right = turn[np.minimum(indices + 1, turn.shape[0] - 1)]
-    drop = np.where(right > left, mid - left, mid - right)
-    offset = np.divide(right - left, 2.0 * drop, out=np.zeros_like(mid), where=drop > 1e-12)
-    return np.clip(offset, -0.5, 0.5)
+    indices, at = pick_corners(
+        candidates,
+        full,
+        np.ascontiguousarray(params, dtype=np.float64),
+        float(spacing),
+        k,
+        float(margin),
+        MAX_CORNERS,
+    )
+    return Corners(indices, at, full[indices])

@@ -8,6 +8,7 @@ import numpy as np
 
 from squidgets3d.matching._corners import find_hooks
 from squidgets3d.matching._fast import arc_params, at_arc_length
+from squidgets3d.matching._prepare_kernels import convolve_reflected
 
 # Samples of the prepared stroke, and the most samples of a prepared curve.
 STROKE_SAMPLES = 96
@@ -70,14 +71,10 @@ def smooth_polyline(points: np.ndarray, sigma_samples: float) -> np.ndarray:
     if sigma_samples <= 0.3 or n < 3:
         return points.copy()
     radius = min(int(np.ceil(3.0 * sigma_samples - 1e-9)), n - 1)
-    offsets = np.arange(-radius, radius + 1)
-    kernel = np.exp(-0.5 * (offsets / sigma_samples) ** 2)
+    # The weights by numpy: numba's exp differs in the last bit.
+    kernel = np.exp(-0.5 * (np.arange(-radius, radius + 1) / sigma_samples) ** 2)
     kernel /= kernel.sum()
-    head = 2.0 * points[0] - points[radius:0:-1]
-    tail = 2.0 * points[-1] - points[-2 : -radius - 2 : -1]
-    padded = np.concatenate([head, points, tail], axis=0)
-    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * radius + 1, axis=0)
-    return np.einsum("nck,k->nc", windows, kernel)
+    return convolve_reflected(np.ascontiguousarray(points, dtype=np.float64), kernel)
 
 
 def _even_smooth(

@@ -1,0 +1,94 @@
+"""Compiled kernels of ``_corners``: the turning angles' parts, their sharp peaks and the
+choice of corners among them (numpy's per-call overhead on these short polylines was the cost).
+
+Kept to this file, constants as arguments: numba's on-disk cache is rebuilt only when this
+file changes. No fast-math.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def turn_parts(points, k):
+    """``(sine, cosine)`` ``(n,)`` of the turn at each sample of ``points (n, 3)`` between
+    the chords to ``k`` samples back and ahead, times both chords' lengths (0 within ``k`` of
+    an end): the turning angle is their ``arctan2``, taken by numpy (numba's differs in the
+    last bit, which decides thresholds)."""
+    n = points.shape[0]
+    sine, cosine = np.zeros(n), np.zeros(n)
+    for i in range(k, n - k):
+        b0, b1, b2 = (points[i, 0] - points[i - k, 0], points[i, 1] - points[i - k, 1],
+                      points[i, 2] - points[i - k, 2])  # fmt: skip
+        a0, a1, a2 = (points[i + k, 0] - points[i, 0], points[i + k, 1] - points[i, 1],
+                      points[i + k, 2] - points[i, 2])  # fmt: skip
+        c0, c1, c2 = b1 * a2 - b2 * a1, b2 * a0 - b0 * a2, b0 * a1 - b1 * a0
+        sine[i] = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        cosine[i] = (b0 * a0 + b2 * a2) + b1 * a1  # numpy's einsum order: bit for bit the same
+    return sine, cosine
+
+
+@numba.njit(cache=True)
+def _window_max(values, i, radius, outside):
+    """The maximum of ``values`` within ``radius`` of ``i``, ``outside`` beyond the ends."""
+    n = values.shape[0]
+    most = outside if i < radius or i + radius >= n else -np.inf
+    for j in range(max(i - radius, 0), min(i + radius + 1, n)):
+        most = max(most, values[j])
+    return most
+
+
+@numba.njit(cache=True)
+def sharp_peaks(full, half, k, min_angle, sharpness):
+    """The samples where the turn ``full (n,)`` (at scale ``k``) is at least ``min_angle``,
+    the largest within ``k`` samples (-1 beyond the ends) and sharp: the turn ``half`` (at
+    scale ``k // 2``), its largest within ``k // 2`` samples (0 beyond the ends), is at least
+    ``sharpness`` times it."""
+    n, h = full.shape[0], k // 2
+    keep = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        keep[i] = (
+            full[i] >= min_angle
+            and full[i] >= _window_max(full, i, k, -1.0)
+            and _window_max(half, i, h, 0.0) >= sharpness * full[i]
+        )
+    return np.flatnonzero(keep)
+
+
+@numba.njit(cache=True)
+def pick_corners(candidates, turn, params, spacing, k, margin, most):
+    """The corners among the peak samples ``candidates``: those at least ``margin`` [m] from
+    the ends, strongest first, none within ``k`` samples of a stronger one, at most ``most``;
+    ``(indices, params)`` in order along the polyline, the parameters [m] refined by a tent
+    fitted to the ``turn`` around each (within half a sample)."""
+    length = params[params.shape[0] - 1]
+    inside = np.zeros(candidates.shape[0], dtype=np.bool_)
+    for j in range(candidates.shape[0]):
+        at = params[candidates[j]]
+        inside[j] = at >= margin and at <= length - margin
+    chosen = candidates[inside]
+    order = np.argsort(-turn[chosen], kind="mergesort")  # stable: ties in order along
+    kept = np.empty(min(most, chosen.shape[0]), dtype=np.int64)
+    count = 0
+    for j in order:
+        if count == kept.shape[0]:
+            break
+        index = chosen[j]
+        far = True
+        for other in kept[:count]:
+            far = far and abs(index - other) > k
+        if far:
+            kept[count] = index
+            count += 1
+    indices = np.sort(kept[:count])
+    at = np.empty(count)
+    n = turn.shape[0]
+    for j in range(count):
+        i = indices[j]
+        left, mid, right = turn[max(i - 1, 0)], turn[i], turn[min(i + 1, n - 1)]
+        drop = mid - left if right > left else mid - right
+        offset = (right - left) / (2.0 * drop) if drop > 1e-12 else 0.0
+        at[j] = params[i] + spacing * min(max(offset, -0.5), 0.5)
+    return indices, at
