@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from squidgets3d.matching._prune_kernels import curve_bounds
+from squidgets3d.matching._prune_kernels import curve_bounds, polyline_bounds
 
 
 def energy_lower_bounds(
@@ -99,30 +99,15 @@ def refined_lower_bounds(
         translation, corner: the weights [1/m], [1].
     """
     probes = np.concatenate([samples, corners]) if corners.shape[0] else samples
-    size = max(p.shape[0] for p in polylines)
-    vertices = np.empty((len(polylines), size, 3))
-    for k, points in enumerate(polylines):
-        vertices[k, : points.shape[0]] = points
-        vertices[k, points.shape[0] :] = points[-1]
-    start = vertices[:, :-1]
-    step = vertices[:, 1:] - start
-    len2 = np.einsum("kmi,kmi->km", step, step)
-    # |p - a - t s|^2 = |p - a|^2 - 2 t (p - a).s + t^2 |s|^2, from matrix products.
-    along = probes @ np.swapaxes(step, 1, 2)  # (K, n, M - 1): p.s
-    along -= np.einsum("kmi,kmi->km", start, step)[:, None, :]  # (p - a).s
-    t = np.divide(along, len2[:, None, :], out=np.zeros_like(along), where=len2[:, None, :] > 0)
-    np.maximum(t, 0.0, out=t)
-    np.minimum(t, 1.0, out=t)
-    d2 = probes @ np.swapaxes(start, 1, 2)
-    d2 *= -2.0
-    d2 += np.einsum("kmi,kmi->km", start, start)[:, None, :]
-    d2 += np.einsum("ni,ni->n", probes, probes)[None, :, None]  # |p - a|^2
-    d2 -= t * (2.0 * along - t * len2[:, None, :])
-    # The expansion loses ~1e-16 m^2 to cancellation: 1e-7 m off each distance covers it.
-    distance = np.sqrt(np.maximum(d2.min(axis=2), 0.0)) - 1e-7
-    slack = np.maximum(distance - slacks[:, None], 0.0)
-    k = samples.shape[0]
-    bounds = translation * slack[:, :k].mean(axis=1)
-    if probes.shape[0] > k:
-        bounds += np.minimum(corner, translation * slack[:, k:]).sum(axis=1)
-    return bounds * (1.0 - 1e-9) - 1e-12
+    sizes = np.array([p.shape[0] for p in polylines], dtype=np.int64)
+    starts = np.zeros_like(sizes)
+    np.cumsum(sizes[:-1], out=starts[1:])
+    return polyline_bounds(
+        np.ascontiguousarray(probes, dtype=np.float64),
+        samples.shape[0],
+        np.concatenate(polylines),
+        starts,
+        np.ascontiguousarray(slacks, dtype=np.float64),
+        float(translation),
+        float(corner),
+    )

@@ -83,3 +83,60 @@ def curve_bounds(probes, stacked, starts, low, high, origin, metric, longest, tr
                 continue
         bounds[k] = _vertex_bound(probes, stacked, start, end, origin, metric, half, translation)
     return bounds
+
+
+@numba.njit(cache=True)
+def _nearest_on_polyline(p, stacked, start, end, d2, half):
+    """The squared distance from ``p (3,)`` to the polyline of the rows ``start:end`` of
+    ``stacked``; ``d2``, ``half`` buffers (the squared distances to its vertices, half its
+    segments' lengths). Segments farther than the nearest vertex by their whole half length
+    (every point of a segment is within half its length of an end) are skipped."""
+    best = np.inf
+    for i in range(start, end):
+        dx, dy, dz = p[0] - stacked[i, 0], p[1] - stacked[i, 1], p[2] - stacked[i, 2]
+        d2[i - start] = dx * dx + dy * dy + dz * dz
+        best = min(best, d2[i - start])
+    reach = np.sqrt(best)
+    for i in range(start, end - 1):
+        near = reach + half[i - start]
+        if min(d2[i - start], d2[i + 1 - start]) > near * near:
+            continue
+        s0, s1, s2 = (stacked[i + 1, 0] - stacked[i, 0], stacked[i + 1, 1] - stacked[i, 1],
+                      stacked[i + 1, 2] - stacked[i, 2])  # fmt: skip
+        r0, r1, r2 = p[0] - stacked[i, 0], p[1] - stacked[i, 1], p[2] - stacked[i, 2]
+        step2 = s0 * s0 + s1 * s1 + s2 * s2
+        t = 0.0
+        if step2 > 0.0:
+            t = min(max((r0 * s0 + r1 * s1 + r2 * s2) / step2, 0.0), 1.0)
+        o0, o1, o2 = r0 - t * s0, r1 - t * s1, r2 - t * s2
+        best = min(best, o0 * o0 + o1 * o1 + o2 * o2)
+    return best
+
+
+@numba.njit(cache=True)
+def polyline_bounds(probes, spatial, stacked, starts, slacks, translation, corner):
+    """``_prune.refined_lower_bounds`` of the polylines ``k``, the rows ``starts[k]:starts[k +
+    1]`` of ``stacked (N, 3)``: from the exact distances of ``probes (n, 3)``, the first
+    ``spatial`` the spatial energy's samples, the rest the stroke's corners."""
+    count, total = starts.shape[0], stacked.shape[0]
+    bounds = np.zeros(count)
+    for k in range(count):
+        start = starts[k]
+        end = starts[k + 1] if k + 1 < count else total
+        d2, half = np.empty(end - start), np.zeros(end - start)
+        for i in range(start, end - 1):
+            dx = stacked[i + 1, 0] - stacked[i, 0]
+            dy = stacked[i + 1, 1] - stacked[i, 1]
+            dz = stacked[i + 1, 2] - stacked[i, 2]
+            half[i - start] = 0.5 * np.sqrt(dx * dx + dy * dy + dz * dz)
+        mean, corners = 0.0, 0.0
+        for j in range(probes.shape[0]):
+            nearest = _nearest_on_polyline(probes[j], stacked, start, end, d2, half)
+            # Distances are exact to rounding; 1e-7 m off each covers it amply.
+            slack = max(np.sqrt(nearest) - 1e-7 - slacks[k], 0.0)
+            if j < spatial:
+                mean += slack
+            else:
+                corners += min(corner, translation * slack)
+        bounds[k] = translation * mean / spatial + corners
+    return bounds * (1.0 - 1e-9) - 1e-12
