@@ -106,7 +106,7 @@ def _match_curves(
         curves=_Slices(checked.curves, origin),
         eye=None if checked.eye is None else checked.eye - origin,
     )
-    return [_moved(m, origin) for m in _match_centred(checked, origin, weights, prune)]
+    return _match_centred(checked, origin, weights, prune)
 
 
 class _Slices(Sequence[np.ndarray]):
@@ -153,7 +153,7 @@ def _match_centred(
     checked: CheckedInput, origin: np.ndarray, weights: MatchWeights, prune: bool
 ) -> list[CurveMatch]:
     """:func:`match_curves` on input relative to ``origin`` (``checked.stacked`` is not: the
-    curves that matter are moved as needed)."""
+    curves that matter are moved as needed); the matches in the caller's coordinates."""
     points = _drop_repeats(checked.stroke)
     metric = depth_metric(checked.eye, points.mean(axis=0), weights.depth)
     input_params = arc_params(points)
@@ -184,7 +184,7 @@ def _match_centred(
             click_radius=weights.click_radius,
             max_energy=checked.max_energy,
         )
-        return _finish(found, checked.top_k)
+        return [_moved(m, origin) for m in _finish(found, checked.top_k)]
     prepared, corners = _prepare(points, weights)
     count = len(checked.curves)
     if prune:
@@ -278,7 +278,7 @@ def _match_centred(
     if checked.top_k is not None:
         del scored[checked.top_k :]
     return [
-        _to_match(index, result, geometry, prepared, points, input_params)
+        _to_match(index, result, geometry, prepared, points, input_params, origin)
         for _, index, result, geometry in scored
     ]
 
@@ -403,7 +403,9 @@ def _to_match(
     stroke: PreparedStroke,
     points: np.ndarray,
     input_params: np.ndarray,
+    origin: np.ndarray,
 ) -> CurveMatch:
+    """The match of centred input, in the caller's coordinates (``_moved``'s arithmetic)."""
     samples = sample_segments(result.anchors, stroke.spacing)
     keep = np.ones(samples.s.shape[0], dtype=bool)
     keep[1:] = (np.diff(samples.s) != 0.0) | (np.diff(samples.u) != 0.0)
@@ -415,14 +417,16 @@ def _to_match(
         curve_params = np.where(curve_params >= geometry.params[-1], 0.0, curve_params)
     curve_points = at_arc_length(geometry.polyline, geometry.params, curve_params)
     rotation, translation = kabsch(curve_points, stroke_points)
+    transform = homogeneous(rotation, translation)
+    transform[:3, 3] += origin - transform[:3, :3] @ origin
     return CurveMatch(
         index=index,
         energy=result.energy,
         coverage=result.coverage,
         curve_params=curve_params,
         stroke_params=stroke_params,
-        curve_points=curve_points,
-        stroke_points=stroke_points,
-        transform=homogeneous(rotation, translation),
+        curve_points=curve_points + origin,
+        stroke_points=stroke_points + origin,
+        transform=transform,
         terms=EnergyTerms(**result.terms),
     )
