@@ -9,7 +9,7 @@ from scipy.ndimage import maximum_filter1d
 
 from squidgets3d.matching._corners_kernels import pick_corners, sharp_peaks, turn_parts
 from squidgets3d.matching._prepare_kernels import convolve_reflected
-from squidgets3d.matching._prune_kernels import curve_bounds
+from squidgets3d.matching._prune_kernels import curve_bounds, polyline_bounds
 from squidgets3d.matching._validate_kernels import curve_summaries
 
 
@@ -200,3 +200,44 @@ def test_convolve_reflected_keeps_a_straight_line() -> None:
     line = np.linspace([0.0, 1.0, 2.0], [1.0, -1.0, 0.5], 30)
     kernel = np.exp(-0.5 * (np.arange(-6, 7) / 2.5) ** 2)
     np.testing.assert_allclose(convolve_reflected(line, kernel / kernel.sum()), line, atol=1e-14)
+
+
+def _segment_distances(probes: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Exact distances ``(n,)`` from each probe to the polyline, segment by segment."""
+    start, step = polyline[:-1], np.diff(polyline, axis=0)
+    rel = probes[:, None, :] - start[None, :, :]
+    len2 = np.einsum("mi,mi->m", step, step)
+    t = np.divide(
+        np.einsum("nmi,mi->nm", rel, step),
+        len2,
+        out=np.zeros((probes.shape[0], len2.shape[0])),
+        where=len2 > 0,
+    )
+    t = np.clip(t, 0.0, 1.0)
+    off = rel - t[:, :, None] * step[None, :, :]
+    return np.sqrt(np.einsum("nmi,nmi->nm", off, off)).min(axis=1)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_polyline_bounds_match_their_definition(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    polylines = _curves(rng, int(rng.integers(1, 9)))
+    polylines[0] = np.concatenate([polylines[0], polylines[0][-1:]])  # a zero-length segment
+    spatial = int(rng.integers(1, 25))
+    probes = rng.normal(size=(spatial + int(rng.integers(0, 4)), 3)) * 0.3
+    slacks = rng.uniform(0.0, 0.01, size=len(polylines))
+    stacked, starts = _stacked(polylines)
+    found = polyline_bounds(probes, spatial, stacked, starts, slacks, 150.0, 1.0)
+    for k, polyline in enumerate(polylines):
+        slack = np.maximum(_segment_distances(probes, polyline) - 1e-7 - slacks[k], 0.0)
+        bound = 150.0 * slack[:spatial].mean() + np.minimum(1.0, 150.0 * slack[spatial:]).sum()
+        assert found[k] == pytest.approx(bound * (1 - 1e-9) - 1e-12, rel=1e-12, abs=1e-12)
+
+
+def test_polyline_bounds_of_probes_on_the_polyline_are_zero() -> None:
+    polyline = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
+    probes = np.array([[0.5, 0.0, 0.0], [1.0, 0.3, 0.0], [0.0, 0.0, 0.0]])
+    found = polyline_bounds(
+        probes, 2, polyline, np.zeros(1, dtype=np.int64), np.zeros(1), 150.0, 1.0
+    )
+    assert found[0] <= 0.0
