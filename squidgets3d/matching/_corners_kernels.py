@@ -47,48 +47,60 @@ def sharp_peaks(full, half, k, min_angle, sharpness):
     scale ``k // 2``), its largest within ``k // 2`` samples (0 beyond the ends), is at least
     ``sharpness`` times it."""
     n, h = full.shape[0], k // 2
-    keep = np.zeros(n, dtype=np.bool_)
+    found = np.empty(n, dtype=np.int64)
+    count = 0
     for i in range(n):
-        keep[i] = (
+        if (
             full[i] >= min_angle
             and full[i] >= _window_max(full, i, k, -1.0)
             and _window_max(half, i, h, 0.0) >= sharpness * full[i]
-        )
-    return np.flatnonzero(keep)
+        ):
+            found[count] = i
+            count += 1
+    return found[:count]
 
 
 @numba.njit(cache=True)
 def pick_corners(candidates, turn, params, spacing, k, margin, most):
     """The corners among the peak samples ``candidates``: those at least ``margin`` [m] from
-    the ends, strongest first, none within ``k`` samples of a stronger one, at most ``most``;
-    ``(indices, params)`` in order along the polyline, the parameters [m] refined by a tent
-    fitted to the ``turn`` around each (within half a sample)."""
+    the ends, strongest first (ties in order along), none within ``k`` samples of a stronger
+    one, at most ``most``; ``(indices, params)`` in order along the polyline, the parameters
+    [m] refined by a tent fitted to the ``turn`` around each (within half a sample).
+
+    Plain loops (a few candidates): sorting calls would double the compile time."""
     length = params[params.shape[0] - 1]
-    inside = np.zeros(candidates.shape[0], dtype=np.bool_)
-    for j in range(candidates.shape[0]):
-        at = params[candidates[j]]
-        inside[j] = at >= margin and at <= length - margin
-    chosen = candidates[inside]
-    order = np.argsort(-turn[chosen], kind="mergesort")  # stable: ties in order along
-    kept = np.empty(min(most, chosen.shape[0]), dtype=np.int64)
-    count = 0
-    for j in order:
-        if count == kept.shape[0]:
-            break
-        index = chosen[j]
-        far = True
-        for other in kept[:count]:
-            far = far and abs(index - other) > k
-        if far:
-            kept[count] = index
-            count += 1
-    indices = np.sort(kept[:count])
-    at = np.empty(count)
-    n = turn.shape[0]
+    count = candidates.shape[0]
+    seen = np.zeros(count, dtype=np.bool_)
     for j in range(count):
-        i = indices[j]
+        at = params[candidates[j]]
+        seen[j] = not (at >= margin and at <= length - margin)
+    kept = np.empty(min(most, count), dtype=np.int64)
+    size = 0
+    while size < kept.shape[0]:
+        strongest = -1
+        for j in range(count):  # the strongest not yet seen, the first of equals
+            if not seen[j] and (strongest < 0 or turn[candidates[j]] > turn[candidates[strongest]]):
+                strongest = j
+        if strongest < 0:
+            break
+        seen[strongest] = True
+        index = candidates[strongest]
+        far = True
+        for other in range(size):
+            far = far and abs(index - kept[other]) > k
+        if far:
+            at = size  # insertion in order along the polyline
+            while at > 0 and kept[at - 1] > index:
+                kept[at] = kept[at - 1]
+                at -= 1
+            kept[at] = index
+            size += 1
+    at = np.empty(size)
+    n = turn.shape[0]
+    for j in range(size):
+        i = kept[j]
         left, mid, right = turn[max(i - 1, 0)], turn[i], turn[min(i + 1, n - 1)]
         drop = mid - left if right > left else mid - right
         offset = (right - left) / (2.0 * drop) if drop > 1e-12 else 0.0
         at[j] = params[i] + spacing * min(max(offset, -0.5), 0.5)
-    return indices, at
+    return kept[:size], at

@@ -44,7 +44,9 @@ def _sphere_bound(probes, low, high, origin, metric, half_longest, translation):
 def _vertex_bound(probes, stacked, start, end, origin, metric, half_longest, translation):
     """The bound from each probe's nearest vertex: ``min_v |W p - W v| - (max_seg + h) / 2``."""
     count = probes.shape[1]
-    nearest = np.full(count, np.inf)
+    nearest = np.empty(count)
+    for k in range(count):
+        nearest[k] = np.inf
     vertex = np.empty(3)
     for i in range(start, end):
         _mapped(metric, stacked[i, 0] - origin[0], stacked[i, 1] - origin[1],
@@ -71,7 +73,7 @@ def curve_bounds(probes, stacked, starts, low, high, origin, metric, longest, tr
     the vertex bound, or the sphere bound where that exceeds a finite ``limit`` (with more
     than one curve)."""
     count, total = starts.shape[0], stacked.shape[0]
-    coarse = np.isfinite(limit) and count > 1
+    coarse = abs(limit) < np.inf and count > 1  # finite
     bounds = np.empty(count)
     for k in range(count):
         start = starts[k]
@@ -138,5 +140,5 @@ def polyline_bounds(probes, spatial, stacked, starts, slacks, translation, corne
                 mean += slack
             else:
                 corners += min(corner, translation * slack)
-        bounds[k] = translation * mean / spatial + corners
-    return bounds * (1.0 - 1e-9) - 1e-12
+        bounds[k] = (translation * mean / spatial + corners) * (1.0 - 1e-9) - 1e-12
+    return bounds

@@ -85,7 +85,7 @@ def check_inputs(
     if count == 0:
         raise MatchInputError("curves: expected at least one curve, got an empty sequence")
     arrays, sizes = _curve_arrays(curves)
-    stacked = np.concatenate(arrays)
+    stacked = np.ascontiguousarray(np.concatenate(arrays))  # one layout: one compilation
     starts = np.zeros(count, dtype=np.int64)
     np.cumsum(sizes[:-1], out=starts[1:])
     bad, lengths, longest, closing, low, high = curve_summaries(stacked, starts)
