@@ -29,7 +29,7 @@ from squidgets3d.matching._result import CurveMatch, EnergyTerms
 from squidgets3d.matching._rigid import homogeneous, kabsch
 from squidgets3d.matching._validate import CheckedInput, check_inputs
 from squidgets3d.matching._weights import MatchWeights
-from squidgets3d.polyline import close_polyline, drop_duplicate_points
+from squidgets3d.polyline import drop_duplicate_points
 
 _log = logging.getLogger(__name__)
 
@@ -387,7 +387,8 @@ def _drop_repeats(points: np.ndarray) -> np.ndarray:
 
 
 def _geometry(curve: np.ndarray, closed: bool, metric: np.ndarray) -> CurveGeometry:
-    polyline = close_polyline(curve) if closed else curve
+    # ``polyline.close_polyline`` without its checks (the curve is checked).
+    polyline = np.concatenate([curve, curve[:1]]) if closed else curve
     return CurveGeometry(polyline, arc_params(polyline), polyline @ metric.T, closed)
 
 
