@@ -1,30 +1,14 @@
 """Compiled kernel of ``_validate.check_inputs``: one pass over all curves' vertices (numpy's
 whole-array passes over the stacked vertices cost more than the work).
 
-Kept to this file: numba's on-disk cache is rebuilt only when this file changes. No fast-math.
+Kept to this file, one function (each compiled one costs time at the first call): numba's
+on-disk cache is rebuilt only when this file changes. No fast-math.
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
-
-
-@numba.njit(cache=True)
-def _distance(stacked, i, j):
-    dx = stacked[i, 0] - stacked[j, 0]
-    dy = stacked[i, 1] - stacked[j, 1]
-    dz = stacked[i, 2] - stacked[j, 2]
-    return np.sqrt(dx * dx + dy * dy + dz * dz)
-
-
-@numba.njit(cache=True)
-def _finite(stacked, start, end):
-    for i in range(start, end):
-        for c in range(3):
-            if not np.isfinite(stacked[i, c]):
-                return False
-    return True
 
 
 @numba.njit(cache=True)
@@ -57,10 +41,17 @@ def curve_summaries(stacked, starts):
             # curve with NaN is never used.
             lx, ly, lz = x if x < lx else lx, y if y < ly else ly, z if z < lz else lz
             hx, hy, hz = x if x > hx else hx, y if y > hy else hy, z if z > hz else hz
-        if bad < 0 and check != 0.0 and not _finite(stacked, start, end):
-            bad = k
+        if bad < 0 and check != 0.0:  # NaN or infinite, or a finite step overflowed?
+            for i in range(start, end):
+                for c in range(3):
+                    if not np.isfinite(stacked[i, c]):
+                        bad = k
         lengths[k], longest[k] = length, most
-        closing[k] = _distance(stacked, end - 1, start)
+        last = end - 1
+        dx = stacked[last, 0] - stacked[start, 0]
+        dy = stacked[last, 1] - stacked[start, 1]
+        dz = stacked[last, 2] - stacked[start, 2]
+        closing[k] = np.sqrt(dx * dx + dy * dy + dz * dz)
         low[k, 0], low[k, 1], low[k, 2] = lx, ly, lz
         high[k, 0], high[k, 1], high[k, 2] = hx, hy, hz
     return bad, lengths, longest, closing, low, high
