@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from squidgets3d.matching._corners_kernels import pick_corners, sharp_peaks, turn_parts
+from squidgets3d.matching._corners_kernels import sharp_peaks, turn_parts
 
 # Scale of the turn measurement as a share of the polyline's length.
 _RELATIVE_SCALE = 0.025
@@ -119,13 +119,32 @@ def detect_corners(
     if candidates.size == 0:
         return Corners(np.zeros(0, dtype=int), np.zeros(0), np.zeros(0))
     margin = max(k * spacing, _END_SHARE * length)
-    indices, at = pick_corners(
-        candidates,
-        full,
-        np.ascontiguousarray(params, dtype=np.float64),
-        float(spacing),
-        k,
-        float(margin),
-        MAX_CORNERS,
+    # A few candidates: Python scalars cost less than numpy calls (and than compiling).
+    turn = full.tolist()
+    at = params[candidates].tolist()
+    inside = [j for j, a in enumerate(at) if margin <= a <= length - margin]
+    # Non-maximum suppression: strongest first (ties in order along), none within k samples
+    # of a kept one.
+    kept: list[int] = []
+    for j in sorted(inside, key=lambda j: -turn[candidates[j]]):
+        index = int(candidates[j])
+        if all(abs(index - other) > k for other in kept):
+            kept.append(index)
+        if len(kept) == MAX_CORNERS:
+            break
+    kept.sort()
+    indices = np.array(kept, dtype=int)
+    return Corners(
+        indices,
+        np.array([float(params[i]) + spacing * _tent_offset(turn, i) for i in kept]),
+        full[indices],
     )
-    return Corners(indices, at, full[indices])
+
+
+def _tent_offset(turn: list[float], i: int) -> float:
+    """Sub-sample offset [samples] of the turn peak at ``i``, fitting a tent (the turn of a
+    sharp corner falls off linearly on both sides), within half a sample."""
+    left, mid, right = turn[max(i - 1, 0)], turn[i], turn[min(i + 1, len(turn) - 1)]
+    drop = mid - left if right > left else mid - right
+    offset = (right - left) / (2.0 * drop) if drop > 1e-12 else 0.0
+    return min(max(offset, -0.5), 0.5)

@@ -1,5 +1,5 @@
-"""Compiled kernels of ``_corners``: the turning angles' parts, their sharp peaks and the
-choice of corners among them (numpy's per-call overhead on these short polylines was the cost).
+"""Compiled kernels of ``_corners``: the turning angles' parts and their sharp peaks
+(numpy's per-call overhead on these short polylines was the cost).
 
 Kept to this file, constants as arguments: numba's on-disk cache is rebuilt only when this
 file changes. No fast-math.
@@ -58,49 +58,3 @@ def sharp_peaks(full, half, k, min_angle, sharpness):
             found[count] = i
             count += 1
     return found[:count]
-
-
-@numba.njit(cache=True)
-def pick_corners(candidates, turn, params, spacing, k, margin, most):
-    """The corners among the peak samples ``candidates``: those at least ``margin`` [m] from
-    the ends, strongest first (ties in order along), none within ``k`` samples of a stronger
-    one, at most ``most``; ``(indices, params)`` in order along the polyline, the parameters
-    [m] refined by a tent fitted to the ``turn`` around each (within half a sample).
-
-    Plain loops (a few candidates): sorting calls would double the compile time."""
-    length = params[params.shape[0] - 1]
-    count = candidates.shape[0]
-    seen = np.zeros(count, dtype=np.bool_)
-    for j in range(count):
-        at = params[candidates[j]]
-        seen[j] = not (at >= margin and at <= length - margin)
-    kept = np.empty(min(most, count), dtype=np.int64)
-    size = 0
-    while size < kept.shape[0]:
-        strongest = -1
-        for j in range(count):  # the strongest not yet seen, the first of equals
-            if not seen[j] and (strongest < 0 or turn[candidates[j]] > turn[candidates[strongest]]):
-                strongest = j
-        if strongest < 0:
-            break
-        seen[strongest] = True
-        index = candidates[strongest]
-        far = True
-        for other in range(size):
-            far = far and abs(index - kept[other]) > k
-        if far:
-            at = size  # insertion in order along the polyline
-            while at > 0 and kept[at - 1] > index:
-                kept[at] = kept[at - 1]
-                at -= 1
-            kept[at] = index
-            size += 1
-    at = np.empty(size)
-    n = turn.shape[0]
-    for j in range(size):
-        i = kept[j]
-        left, mid, right = turn[max(i - 1, 0)], turn[i], turn[min(i + 1, n - 1)]
-        drop = mid - left if right > left else mid - right
-        offset = (right - left) / (2.0 * drop) if drop > 1e-12 else 0.0
-        at[j] = params[i] + spacing * min(max(offset, -0.5), 0.5)
-    return kept[:size], at

@@ -3,11 +3,14 @@ smoothing) against straightforward numpy evaluations of their definitions."""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from scipy.ndimage import maximum_filter1d
 
-from squidgets3d.matching._corners_kernels import pick_corners, sharp_peaks, turn_parts
+from squidgets3d.matching._corners import _sharp_peaks, detect_corners
+from squidgets3d.matching._corners_kernels import sharp_peaks, turn_parts
 from squidgets3d.matching._prepare_kernels import convolve_reflected
 from squidgets3d.matching._prune_kernels import curve_bounds, polyline_bounds
 from squidgets3d.matching._validate_kernels import curve_summaries
@@ -145,41 +148,6 @@ def test_sharp_peaks_match_their_definition(seed: int) -> None:
     np.testing.assert_array_equal(sharp_peaks(full, half, k, 0.5, 0.68), expected)
 
 
-def _pick_by_python(candidates, turn, params, spacing, k, margin, most):
-    length = params[-1]
-    inside = (params[candidates] >= margin) & (params[candidates] <= length - margin)
-    candidates = candidates[inside]
-    kept: list[int] = []
-    for order in np.argsort(-turn[candidates], kind="stable"):
-        index = int(candidates[order])
-        if all(abs(index - other) > k for other in kept):
-            kept.append(index)
-        if len(kept) == most:
-            break
-    indices = np.array(sorted(kept), dtype=int)
-    left = turn[np.maximum(indices - 1, 0)]
-    mid = turn[indices]
-    right = turn[np.minimum(indices + 1, turn.shape[0] - 1)]
-    drop = np.where(right > left, mid - left, mid - right)
-    offset = np.divide(right - left, 2.0 * drop, out=np.zeros_like(mid), where=drop > 1e-12)
-    return indices, params[indices] + spacing * np.clip(offset, -0.5, 0.5)
-
-
-@pytest.mark.parametrize("seed", range(10))
-def test_pick_corners_matches_its_definition(seed: int) -> None:
-    rng = np.random.default_rng(seed)
-    n = int(rng.integers(2, 120))
-    # Rounded turns: ties between candidates, and flat tops (no tent offset).
-    turn = np.round(rng.uniform(0.0, 3.0, size=n), 1)
-    candidates = np.sort(rng.choice(n, size=int(rng.integers(0, n + 1)), replace=False))
-    params = np.arange(n) * 0.01
-    k, margin, most = int(rng.integers(1, 6)), float(rng.uniform(0.0, 0.1)), int(rng.integers(1, 9))
-    found = pick_corners(candidates.astype(np.int64), turn, params, 0.01, k, margin, most)
-    expected = _pick_by_python(candidates, turn, params, 0.01, k, margin, most)
-    np.testing.assert_array_equal(found[0], expected[0])
-    np.testing.assert_array_equal(found[1], expected[1])
-
-
 @pytest.mark.parametrize("seed", range(8))
 def test_convolve_reflected_matches_padded_windows(seed: int) -> None:
     rng = np.random.default_rng(seed)
@@ -241,3 +209,43 @@ def test_polyline_bounds_of_probes_on_the_polyline_are_zero() -> None:
         probes, 2, polyline, np.zeros(1, dtype=np.int64), np.zeros(1), 150.0, 1.0
     )
     assert found[0] <= 0.0
+
+
+def _corners_by_numpy(points, params, spacing, min_angle, corner_scale):
+    """``detect_corners`` as numpy arrays: stable argsort, tent offsets elementwise."""
+    candidates, angles, k, full = _sharp_peaks(points, params, spacing, min_angle, corner_scale)
+    length = params[-1]
+    margin = max(k * spacing, 0.06 * length)
+    inside = (params[candidates] >= margin) & (params[candidates] <= length - margin)
+    candidates, angles = candidates[inside], angles[inside]
+    kept: list[int] = []
+    for order in np.argsort(-angles, kind="stable"):
+        if all(abs(int(candidates[order]) - other) > k for other in kept):
+            kept.append(int(candidates[order]))
+        if len(kept) == 8:
+            break
+    indices = np.array(sorted(kept), dtype=int)
+    left = full[np.maximum(indices - 1, 0)]
+    mid = full[indices]
+    right = full[np.minimum(indices + 1, full.shape[0] - 1)]
+    drop = np.where(right > left, mid - left, mid - right)
+    offset = np.divide(right - left, 2.0 * drop, out=np.zeros_like(mid), where=drop > 1e-12)
+    return indices, params[indices] + spacing * np.clip(offset, -0.5, 0.5)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_detect_corners_matches_numpy_selection(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    # A zig-zag with many sharp turns (more than the kept eight), evenly resampled.
+    turns = rng.normal(size=(int(rng.integers(3, 20)), 3)) * rng.uniform(0.02, 0.2)
+    dense = np.concatenate(
+        [np.linspace(a, b, 30, endpoint=False) for a, b in itertools.pairwise(turns)]
+    )
+    params = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    grid = np.linspace(0.0, params[-1], 300)
+    points = np.stack([np.interp(grid, params, dense[:, c]) for c in range(3)], axis=1)
+    spacing = grid[1]
+    found = detect_corners(points, grid, spacing, min_angle=0.5, corner_scale=0.004)
+    indices, at = _corners_by_numpy(points, grid, spacing, 0.5, 0.004)
+    np.testing.assert_array_equal(found.indices, indices)
+    np.testing.assert_array_equal(found.params, at)
