@@ -1,8 +1,8 @@
 """Compiled kernels of ``_corners``: the turning angles' parts and their sharp peaks
 (numpy's per-call overhead on these short polylines was the cost).
 
-Kept to this file, constants as arguments: numba's on-disk cache is rebuilt only when this
-file changes. No fast-math.
+Kept to this file, few functions (each compiled one costs time at the first call), constants
+as arguments: numba's on-disk cache is rebuilt only when this file changes. No fast-math.
 """
 
 from __future__ import annotations
@@ -31,16 +31,6 @@ def turn_parts(points, k):
 
 
 @numba.njit(cache=True)
-def _window_max(values, i, radius, outside):
-    """The maximum of ``values`` within ``radius`` of ``i``, ``outside`` beyond the ends."""
-    n = values.shape[0]
-    most = outside if i < radius or i + radius >= n else -np.inf
-    for j in range(max(i - radius, 0), min(i + radius + 1, n)):
-        most = max(most, values[j])
-    return most
-
-
-@numba.njit(cache=True)
 def sharp_peaks(full, half, k, min_angle, sharpness):
     """The samples where the turn ``full (n,)`` (at scale ``k``) is at least ``min_angle``,
     the largest within ``k`` samples (-1 beyond the ends) and sharp: the turn ``half`` (at
@@ -50,11 +40,16 @@ def sharp_peaks(full, half, k, min_angle, sharpness):
     found = np.empty(n, dtype=np.int64)
     count = 0
     for i in range(n):
-        if (
-            full[i] >= min_angle
-            and full[i] >= _window_max(full, i, k, -1.0)
-            and _window_max(half, i, h, 0.0) >= sharpness * full[i]
-        ):
+        if full[i] < min_angle:
+            continue
+        # The window maxima, with -1 (the turn) or 0 (the half-scale turn) beyond the ends.
+        peak = -1.0 if i < k or i + k >= n else -np.inf
+        for j in range(max(i - k, 0), min(i + k + 1, n)):
+            peak = max(peak, full[j])
+        sharp = 0.0 if i < h or i + h >= n else -np.inf
+        for j in range(max(i - h, 0), min(i + h + 1, n)):
+            sharp = max(sharp, half[j])
+        if full[i] >= peak and sharp >= sharpness * full[i]:
             found[count] = i
             count += 1
     return found[:count]

@@ -7,6 +7,8 @@ on-disk cache is rebuilt only when this file changes. No fast-math.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -44,7 +46,7 @@ def curve_summaries(stacked, starts):
         if bad < 0 and check != 0.0:  # NaN or infinite, or a finite step overflowed?
             for i in range(start, end):
                 for c in range(3):
-                    if not np.isfinite(stacked[i, c]):
+                    if not math.isfinite(stacked[i, c]):
                         bad = k
         lengths[k], longest[k] = length, most
         last = end - 1
