@@ -23,6 +23,10 @@ MARGIN = 0.05
 ON_SHARE = 0.8
 
 
+# Rounding-level deviation of a normalised or orthogonalised vector (a few ulp of 1).
+_ROUNDING = 1e-15
+
+
 def _unit(value: npt.ArrayLike, what: str) -> np.ndarray:
     v = np.array(value, dtype=float).reshape(-1)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
@@ -30,9 +34,10 @@ def _unit(value: npt.ArrayLike, what: str) -> np.ndarray:
     n = float(np.linalg.norm(v))
     if n < 1e-9:
         raise InputError(f"{what}: must not be the zero vector")
-    # a unit vector already is kept bit for bit (a canvas rebuilt from its own fields, as
-    # with_visible and saved sessions do, stays equal)
-    return v if abs(n - 1.0) <= 1e-12 else v / n
+    # a unit vector already (to rounding: a normalised vector's norm is within a few ulp of 1)
+    # is kept bit for bit, so a canvas rebuilt from its own fields, as with_visible and saved
+    # sessions do, stays equal; anything further off is normalised
+    return v if abs(n - 1.0) <= _ROUNDING else v / n
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -70,7 +75,7 @@ class Canvas:
         up = np.array(self.up, dtype=float).reshape(-1)
         if up.shape != (3,) or not np.all(np.isfinite(up)):
             raise InputError(f"{where}: up must be 3 finite numbers, got {self.up!r}")
-        if abs(float(up @ normal)) > 1e-12:
+        if abs(float(up @ normal)) > _ROUNDING:  # orthogonal to rounding already: kept
             up = up - float(up @ normal) * normal
         if float(np.linalg.norm(up)) < 1e-6:
             raise InputError(f"{where}: up must not be parallel to the normal")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import scenes
@@ -56,6 +56,11 @@ def test_plane_coords_from_plane_round_trip(c: Canvas, pts: list) -> None:
 
 @FAST
 @given(canvases(), st.lists(st.tuples(coord, coord, coord), min_size=1, max_size=8))
+# found by hypothesis: an up 2e-12 off orthogonal was kept as it was (the tolerance was 1e-12)
+@example(
+    Canvas("c", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (2e-12, 1.0, 0.0), (1.0, 1.0), ("root",)),
+    [(0.0, 1.0, 0.0)],
+)
 def test_project_is_idempotent_and_on_the_plane(c: Canvas, pts: list) -> None:
     p = np.array(pts)
     once = c.project(p)
