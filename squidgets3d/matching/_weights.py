@@ -131,7 +131,7 @@ _PRESETS: dict[str, MatchWeights] = {
     # Rotation 9 (1 unit per 6.4 degrees): the real mid-air lines turn from their guide by 5.1
     # degrees RMS (p90 8.4), so a typical turn costs 0.8, a third of a typical offset, while a
     # similar curve nearby is usually turned by more (seeds 1-2, spatial distractors: 281 of 300
-    # at rotation 1.3, 286 at 6, 287 at 9 and at 12). A deliberate 30 degree turn still costs
+    # at rotation 1.3, 285 at 6, 287 at 9 and at 12). A deliberate 30 degree turn still costs
     # only 4.7.
     "one_stroke": MatchWeights(
         corner=1.0, translation=150.0, rotation=9.0, shape=1.5, residual=0.2, max_energy=30.0
