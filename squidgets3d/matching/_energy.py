@@ -121,23 +121,6 @@ def score_correspondence(
     return Scored(float(sum(terms.values())), terms, view, anchors, coverage)
 
 
-def _windowed_distances(
-    view: CurveView,
-    probes: np.ndarray,
-    u: np.ndarray,
-    window: float,
-    u_lo: float,
-    u_hi: float,
-    metric: np.ndarray,
-) -> np.ndarray:
-    """Distances ``(k,)`` [m] (in the depth metric) of ``probes (k, 3)`` (already mapped) from
-    the view's segments within ``window`` [m] of their corresponding parameters ``u (k,)``
-    and inside the matched part ``[u_lo, u_hi]``. At least the distance to the whole curve,
-    so the pruning bound still holds."""
-    params = np.ascontiguousarray(view.params)  # one layout: each new one compiles anew
-    return _windowed_kernel(view.points @ metric.T, params, probes, u, window, u_lo, u_hi)
-
-
 # Compiled (numba): numpy's per-call overhead was most of the cost on these sizes. No
 # fast-math; the arithmetic of the numpy definitions, element by element.
 
@@ -171,8 +154,12 @@ def _curve_distances(points, probes):
 
 @numba.njit(cache=True)
 def _windowed_kernel(points, params, probes, u, window, u_lo, u_hi):
-    """``_windowed_distances`` with the view's points mapped: segment ``j`` (clipped to the
-    matched part) is allowed for probe ``k`` when it is not empty and meets the window."""
+    """Distances ``(k,)`` [m] of ``probes (k, 3)`` from the segments of the view ``points``
+    (mapped by the depth metric; arc lengths ``params``) within ``window`` [m] of their
+    corresponding parameters ``u (k,)`` and inside the matched part ``[u_lo, u_hi]``:
+    segment ``j``, clipped to the matched part, is allowed for probe ``k`` when it is not
+    empty and meets the window. At least the distance to the whole view, so the pruning
+    bound still holds."""
     out = np.empty(probes.shape[0])
     for k in range(probes.shape[0]):
         reach_lo, reach_hi = max(u[k] - window, u_lo), min(u[k] + window, u_hi)

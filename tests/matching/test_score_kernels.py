@@ -10,7 +10,7 @@ import pytest
 
 from squidgets3d.matching._arcmap import SLOPE_RANGE, fit_arc_map
 from squidgets3d.matching._correspondence import corner_costs_many, match_corners
-from squidgets3d.matching._energy import _spatial_mean, _windowed_distances, sample_segments
+from squidgets3d.matching._energy import _spatial_mean, _windowed_kernel, sample_segments
 from squidgets3d.matching._prepare import open_view
 from squidgets3d.matching._score_kernels import fit_rotation, segment_fits
 from squidgets3d.polyline import (
@@ -285,8 +285,14 @@ def test_spatial_mean_matches_its_definition() -> None:
         if inside.any():
             u = np.interp(sample_params[inside], anchors[:, 0], anchors[:, 1])
             probes = samples[inside] @ metric.T
-            dist[inside] = _windowed_distances(
-                view, probes, u, window, anchors[0, 1], anchors[-1, 1], metric
+            dist[inside] = _windowed_kernel(
+                view.points @ metric.T,
+                view.params,
+                probes,
+                u,
+                window,
+                anchors[0, 1],
+                anchors[-1, 1],
             )
         if not inside.all():
             dist[~inside] = closest_points_on_polyline(

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from squidgets3d.matching._energy import _windowed_distances
+from squidgets3d.matching._energy import _windowed_kernel
 from squidgets3d.matching._prepare import CurveView, open_view, reversed_view
 from squidgets3d.polyline import arc_length_params, closest_points_on_polyline
 
@@ -57,7 +57,7 @@ def test_windowed_distances_match_their_definition() -> None:
             u_hi = u_lo  # a degenerate matched part
         u = rng.uniform(u_lo - 0.05, u_hi + 0.05, 25)
         window = float(rng.uniform(0.01, 0.2))
-        found = _windowed_distances(view, probes, u, window, u_lo, u_hi, metric)
+        found = _windowed_kernel(view.points @ metric.T, view.params, probes, u, window, u_lo, u_hi)
         expected, fallback = _brute_force(view, probes, u, window, u_lo, u_hi, metric)
         fallbacks += fallback
         np.testing.assert_allclose(found, expected, rtol=1e-12, atol=1e-15)
