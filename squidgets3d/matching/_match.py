@@ -137,15 +137,20 @@ class _Slices(Sequence[np.ndarray]):
         return np.ascontiguousarray(self._curves[index]) - self._origin
 
 
+def _uncentred(transform: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """A transform of coordinates relative to ``origin`` in the caller's coordinates."""
+    moved = transform.copy()
+    moved[:3, 3] += origin - moved[:3, :3] @ origin
+    return moved
+
+
 def _moved(match: CurveMatch, origin: np.ndarray) -> CurveMatch:
     """The match of centred input back in the caller's coordinates."""
-    transform = match.transform.copy()
-    transform[:3, 3] += origin - transform[:3, :3] @ origin
     return dataclasses.replace(
         match,
         curve_points=match.curve_points + origin,
         stroke_points=match.stroke_points + origin,
-        transform=transform,
+        transform=_uncentred(match.transform, origin),
     )
 
 
@@ -406,7 +411,7 @@ def _to_match(
     input_params: np.ndarray,
     origin: np.ndarray,
 ) -> CurveMatch:
-    """The match of centred input, in the caller's coordinates (``_moved``'s arithmetic)."""
+    """The match of centred input, in the caller's coordinates (built once: no ``_moved``)."""
     samples = sample_segments(result.anchors, stroke.spacing)
     keep = np.ones(samples.s.shape[0], dtype=bool)
     keep[1:] = (np.diff(samples.s) != 0.0) | (np.diff(samples.u) != 0.0)
@@ -418,8 +423,6 @@ def _to_match(
         curve_params = np.where(curve_params >= geometry.params[-1], 0.0, curve_params)
     curve_points = at_arc_length(geometry.polyline, geometry.params, curve_params)
     rotation, translation = kabsch(curve_points, stroke_points)
-    transform = homogeneous(rotation, translation)
-    transform[:3, 3] += origin - transform[:3, :3] @ origin
     return CurveMatch(
         index=index,
         energy=result.energy,
@@ -428,6 +431,6 @@ def _to_match(
         stroke_params=stroke_params,
         curve_points=curve_points + origin,
         stroke_points=stroke_points + origin,
-        transform=transform,
+        transform=_uncentred(homogeneous(rotation, translation), origin),
         terms=EnergyTerms(**result.terms),
     )
