@@ -133,9 +133,9 @@ def test_bounds_are_lower_bounds_of_every_energy(seed: int, with_eye: bool) -> N
 
 
 def test_batched_icp_matches_icp_alone() -> None:
-    """A curve's ICP result does not depend on the other curves of its batch (padding to the
-    longest, matrix-product rounding), so pruning cannot change results through batching.
-    The strokes run past the curves' ends, where the padding copies the last vertex."""
+    """A curve's ICP result does not depend on the other curves of its batch (curves of other
+    sizes, strokes running past a curve's end), so pruning cannot change results through
+    batching (test_icp_kernel checks batch orders and repeats)."""
     rng = np.random.default_rng(7)
     for trial in range(20):
         sizes = rng.integers(40, 260, 4)
