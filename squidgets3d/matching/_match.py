@@ -207,7 +207,7 @@ def _match_centred(
     first = True
     while position < count and bounds[order[position]] <= limit:
         # Curves in the order of the coarse bound, a chunk at a time: the chunk gets the exact,
-        # tighter bound and is aligned in batches (numpy's overhead paid once a batch) in the
+        # tighter bound and is aligned in batches (one compiled ICP call a batch) in the
         # order of that bound. The first chunk is the best curve and those near it: usually
         # the match is among them, and then prunes the rest.
         size = _CHUNK
