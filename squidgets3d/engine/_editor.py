@@ -79,9 +79,12 @@ class Editor(Protocol):
         targets: np.ndarray,
         *,
         disabled_constraints: frozenset[str] = frozenset(),
+        max_iters: int | None = None,
     ) -> EditOutcome:
         """qpos: (nq,) start pose; points: (v,) vertex indices of `curve`; targets: (v, 3)
-        [m] world frame. Must not change `scene`'s pose. Returns the new pose and a report."""
+        [m] world frame; max_iters: a cap on the solve's iterations below the editor's own
+        (a quick trial solve, to rank candidate edits). Must not change `scene`'s pose.
+        Returns the new pose and a report."""
         ...
 
     def start_drag(
@@ -169,8 +172,10 @@ class ConstrainedEditor:
         targets: np.ndarray,
         *,
         disabled_constraints: frozenset[str] = frozenset(),
+        max_iters: int | None = None,
     ) -> EditOutcome:
         """See `Editor.edit`."""
+        iters = self.max_iters if max_iters is None else max(1, min(int(max_iters), self.max_iters))
         result = solve_curve_fit(
             scene,
             curve,
@@ -179,7 +184,7 @@ class ConstrainedEditor:
             constraints=self.constraint_set(scene, disabled_constraints),
             regularization=self.regularization,
             q0=qpos,
-            max_iters=self.max_iters,
+            max_iters=iters,
             tol=self.tol,
         )
         return EditOutcome.from_result(result, self.solver)

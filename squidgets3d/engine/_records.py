@@ -50,6 +50,27 @@ class SolveSummary:
     points: int = 0
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SelectionReport:
+    """How a one-stroke edit chose its curve (analysis by synthesis, docs/engine.md).
+
+    curve: the picked curve; joints: its attribute set (the joints the edit may change);
+    hypothesis: the correspondence used ("matched", "forward", "reverse"); score: [m] the
+    solved curve's distance to the stroke (lower is better); coverage: share of the curve
+    the correspondence claims; vertices (v,) and targets (v, 3) [m]: what the solve moved
+    where; alternatives: the next-best distinct edits, (curve name, score [m]), best first.
+    """
+
+    curve: str
+    joints: tuple[str, ...]
+    hypothesis: str
+    score: float
+    coverage: float
+    vertices: np.ndarray = field(repr=False)
+    targets: np.ndarray = field(repr=False)
+    alternatives: tuple[tuple[str, float], ...] = ()
+
+
 @dataclass(frozen=True, eq=False)
 class EditRecord:
     """One completed interaction step.
@@ -66,6 +87,7 @@ class EditRecord:
     `alternates` the next-best (name, energy) pairs. `qpos_before`/`qpos_after` (nq,) are
     equal for steps that do not edit; `solve` and `plausibility` are None for them.
     `plausibility` is the report on `qpos_after` with foot slip measured from `qpos_before`.
+    `selection` tells how a one-stroke edit (or its correction) chose its curve.
     """
 
     time: float
@@ -80,6 +102,7 @@ class EditRecord:
     qpos_after: np.ndarray = field(repr=False)
     plausibility: PlausibilityReport | None = field(default=None, repr=False)
     subject: str | None = None
+    selection: SelectionReport | None = field(default=None, repr=False)
 
     def same_as(self, other: EditRecord) -> bool:
         """Bit-for-bit equality (stroke, names, energies, poses)."""
@@ -87,12 +110,28 @@ class EditRecord:
             (self.time, self.workflow, self.kind, self.curve, self.energy, self.alternates)
             == (other.time, other.workflow, other.kind, other.curve, other.energy, other.alternates)
             and self.subject == other.subject
+            and repr(_selection_key(self.selection)) == repr(_selection_key(other.selection))
             and (self.stroke == other.stroke if self.stroke is not None else other.stroke is None)
             and repr(self.solve) == repr(other.solve)
             and repr(self.plausibility) == repr(other.plausibility)
             and np.array_equal(self.qpos_before, other.qpos_before)
             and np.array_equal(self.qpos_after, other.qpos_after)
         )
+
+
+def _selection_key(s: SelectionReport | None) -> object:
+    if s is None:
+        return None
+    return (
+        s.curve,
+        s.joints,
+        s.hypothesis,
+        s.score,
+        s.coverage,
+        s.alternatives,
+        s.vertices.tolist(),
+        s.targets.tolist(),
+    )
 
 
 @dataclass(frozen=True)

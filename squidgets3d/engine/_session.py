@@ -13,6 +13,7 @@ import logging
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -34,10 +35,17 @@ from squidgets3d.engine._drag_steps import SQUEEZE_RELEASE as SQUEEZE_RELEASE
 from squidgets3d.engine._drag_steps import DragSteps
 from squidgets3d.engine._editor import ConstrainedEditor, Editor, EditOutcome
 from squidgets3d.engine._history import History
-from squidgets3d.engine._records import EditRecord, Feedback, SolveSummary
+from squidgets3d.engine._records import EditRecord, Feedback, SelectionReport, SolveSummary
 from squidgets3d.engine._selection import _click_match, _Drag, _reindexed, _Selection, _subsample
 from squidgets3d.engine._state import SessionState
 from squidgets3d.engine._stroke import Stroke, StrokeBuilder
+from squidgets3d.engine._synthesis import (
+    correspondence_hypotheses,
+    hypothesis_targets,
+    plausible_candidates,
+    reaches,
+    synthesis_score,
+)
 from squidgets3d.engine._targets import vertex_targets
 from squidgets3d.errors import InputError
 from squidgets3d.events import HANDS, WORKFLOWS, ActionEvent, ControllerSample, HeadSample
@@ -64,6 +72,48 @@ STICK_FLICK = 0.8
 EYE_MOVE_THRESHOLD = 0.10
 # Matches considered when picking the selection and its alternates (see Session._distinct).
 ALTERNATE_POOL = 12
+# Best matches whose edits a one-stroke stroke solves before choosing (analysis by synthesis).
+SYNTHESIS_CANDIDATES = 8
+# Iterations of the trial solves that rank candidate edits (most solves converge in 2-8;
+# the winner is then solved to convergence).
+TRIAL_ITERS = 4
+# Two edits whose poses differ by less than this [rad or m per joint value] are the same
+# edit: the second is no alternative to the first.
+SAME_EDIT = 1e-3
+
+
+@dataclass(frozen=True, eq=False)
+class _Synthesis:
+    """One solved correspondence hypothesis of a candidate curve."""
+
+    label: str
+    match: CurveMatch
+    vertices: np.ndarray
+    targets: np.ndarray
+    outcome: EditOutcome
+    score: float
+
+
+def _distinct_edits(
+    trials: list[_Synthesis], dofs: Sequence[frozenset[int]], limit: int = 3
+) -> list[_Synthesis]:
+    """After the best (trials[0]), the next-best edits of other curves, one per curve, best
+    first, up to `limit`. An edit of a curve with the same attribute set (`dofs`, per
+    curve index) as one kept, to the same pose, is the same edit and no alternative."""
+    kept = [trials[0]]
+    for t in trials[1:]:
+        if len(kept) > limit:
+            break
+        if any(t.match.index == k.match.index for k in kept):
+            continue
+        if any(
+            dofs[t.match.index] == dofs[k.match.index]
+            and np.max(np.abs(t.outcome.qpos - k.outcome.qpos)) < SAME_EDIT
+            for k in kept
+        ):
+            continue
+        kept.append(t)
+    return kept[1:]
 
 
 def rig_body_attributes(scene: Scene) -> dict[str, list[str]]:
@@ -186,6 +236,8 @@ class Session(BookmarkSteps, DragSteps):
         self.live_points = int(live_points)
         self.eye_threshold = float(eye_threshold)
         self.hold_seconds = float(hold_seconds)
+        self.synthesis_candidates = SYNTHESIS_CANDIDATES
+        self._scratch = mujoco.MjData(self.model)  # forward kinematics of trial poses
         self.history = History()
         self.records: list[EditRecord] = []
         self._head_time: float | None = None
@@ -232,6 +284,7 @@ class Session(BookmarkSteps, DragSteps):
         self.curve_set = CurveSet(self.curves)
         self._closed = [c.closed for c in self.curves]
         self._bodies = [frozenset(int(b) for b in c.bodies) for c in self.curves]
+        self._dofs = [frozenset(int(d) for d in c.dofs) for c in self.curves]
 
     def _idle(self) -> bool:
         return self._drag is None and not any(b.drawing for b in self._builders.values())
@@ -434,8 +487,11 @@ class Session(BookmarkSteps, DragSteps):
     def _weights(self, preset: str) -> MatchWeights:
         return MatchWeights.preset(preset)  # type: ignore[arg-type]
 
-    def _match(self, points: np.ndarray, preset: str, top_k: int) -> list[CurveMatch]:
-        """Best `top_k` matches of points (n, 3) [m] against every curve at the current pose."""
+    def _match(
+        self, points: np.ndarray, preset: str, top_k: int, max_energy: float | None = None
+    ) -> list[CurveMatch]:
+        """Best `top_k` matches of points (n, 3) [m] against every curve at the current pose
+        (`max_energy`: the preset's rejection threshold by default)."""
         self._ensure_curves(refresh=False)
         if not self.curves:  # nothing to select in this scene (no curve is visible)
             return []
@@ -447,6 +503,7 @@ class Session(BookmarkSteps, DragSteps):
             weights=self._weights(preset),
             eye=self._eye,
             top_k=top_k,
+            max_energy=max_energy,
         )
 
     def _live_match(self, points: np.ndarray) -> None:
@@ -475,6 +532,10 @@ class Session(BookmarkSteps, DragSteps):
 
     def _select(self, stroke: Stroke, preset: str, *, edit: bool) -> EditRecord:
         points = _subsample(stroke.points, self.stroke_points)
+        if edit:  # a one-stroke edit: chosen by what the edit does (analysis by synthesis)
+            pool = self._match(points, preset, top_k=ALTERNATE_POOL, max_energy=math.inf)
+            if pool and self.curves[pool[0].index].kind != "bookmark":
+                return self._synthesized_edit(stroke, points, pool)
         found = self._distinct(self._match(points, preset, top_k=ALTERNATE_POOL))
         q = self.qpos
         if not found:
@@ -492,6 +553,113 @@ class Session(BookmarkSteps, DragSteps):
         if not edit:
             return self._record(stroke.times[-1], "select", stroke, best, q, q, None)
         return self._apply(stroke.times[-1], "one_stroke", stroke, best)
+
+    def _synthesized_edit(
+        self, stroke: Stroke, points: np.ndarray, pool: list[CurveMatch]
+    ) -> EditRecord:
+        """Solve the edit for the best `synthesis_candidates` matches and their
+        correspondence hypotheses; apply the one whose solved curve lies on the stroke
+        (docs/engine.md, "One-stroke edits"). Nothing is selected when none reaches it."""
+        state, before = self.state, self.qpos
+        trials = []
+        editable = [m for m in pool if self.curves[m.index].kind != "bookmark"]
+        for m in plausible_candidates(editable, self.synthesis_candidates):
+            trials.extend(self._synthesize(m, points, before))
+        trials.sort(key=lambda t: (t.score, t.match.index))
+        if trials and trials[0].outcome.status == "max_iters":  # a trial solve: finish it
+            trials[0] = self._finished(trials[0], points, before)
+        if not trials or not reaches(trials[0].score, points):
+            self._selection, self._nothing = None, True
+            return self._record(
+                stroke.times[-1], "nothing_selected", stroke, None, before, before, None
+            )
+        best = trials[0]
+        alternates = _distinct_edits(trials, self._dofs, self.n_alternates)
+        self._nothing = False
+        # next-candidate alternates: the solved edits, best first, then matches not solved
+        # (on other curves, by energy), solved when a correction picks them
+        solved = {best.match.index, *(a.match.index for a in alternates)}
+        rest = [m for m in self._distinct(pool) if m.index not in solved]
+        chosen = [a.match for a in alternates] + rest
+        self._selection = _Selection(
+            best.match.index, best.match, chosen[: self.n_alternates], False, applied_edit=True
+        )
+        self._set_pose(best.outcome.qpos)
+        curve = self.curves[best.match.index]
+        self._commit(f"one_stroke:{curve.name}", state)
+        return self._record(
+            stroke.times[-1],
+            "one_stroke",
+            stroke,
+            best.match,
+            before,
+            self.qpos,
+            best.outcome,
+            len(best.vertices),
+            selection=self._selection_report(best, alternates),
+        )
+
+    def _selection_report(self, best: _Synthesis, alternates: list[_Synthesis]) -> SelectionReport:
+        curve = self.curves[best.match.index]
+        return SelectionReport(
+            curve=curve.name,
+            joints=curve.joint_names,
+            hypothesis=best.label,
+            score=best.score,
+            coverage=best.match.coverage,
+            vertices=best.vertices,
+            targets=best.targets,
+            alternatives=tuple((self.curves[a.match.index].name, a.score) for a in alternates),
+        )
+
+    def _synthesize(
+        self, m: CurveMatch, points: np.ndarray, before: np.ndarray
+    ) -> list[_Synthesis]:
+        """Each correspondence hypothesis of match `m`, trial-solved from pose `before`
+        (at most TRIAL_ITERS iterations), scored."""
+        curve = self.curves[m.index]
+        world = curve.world_points(self.data)
+        out = []
+        for h in correspondence_hypotheses(m, world, curve.closed, points):
+            vertices, targets = hypothesis_targets(h, world, curve.closed)
+            out.append(
+                self._solved(h.label, h.match, vertices, targets, points, before, TRIAL_ITERS)
+            )
+        return out
+
+    def _finished(self, trial: _Synthesis, points: np.ndarray, before: np.ndarray) -> _Synthesis:
+        """The trial's edit solved to convergence (the editor's own iteration limit)."""
+        return self._solved(
+            trial.label, trial.match, trial.vertices, trial.targets, points, before, None
+        )
+
+    def _solved(
+        self,
+        label: str,
+        m: CurveMatch,
+        vertices: np.ndarray,
+        targets: np.ndarray,
+        points: np.ndarray,
+        before: np.ndarray,
+        max_iters: int | None,
+    ) -> _Synthesis:
+        curve = self.curves[m.index]
+        outcome = self.editor.edit(
+            self.scene,
+            before,
+            curve,
+            vertices,
+            targets,
+            disabled_constraints=self.disabled_constraints,
+            max_iters=max_iters,
+        )
+        self._scratch.qpos[:] = outcome.qpos
+        mujoco.mj_kinematics(self.model, self._scratch)
+        worst = max((v for _, v in outcome.violations), default=0.0)
+        score = synthesis_score(
+            curve.world_points(self._scratch), curve.closed, vertices, points, worst
+        )
+        return _Synthesis(label, m, vertices, targets, outcome, score)
 
     def _distinct(self, found: list[CurveMatch]) -> list[CurveMatch]:
         """The best match, then alternates on other parts of the scene: a match whose bodies
@@ -589,6 +757,7 @@ class Session(BookmarkSteps, DragSteps):
         *,
         subject: str | None = None,
         curve: str | None = None,
+        selection: SelectionReport | None = None,
     ) -> EditRecord:
         sel = self._selection
         alternates = (
@@ -623,6 +792,7 @@ class Session(BookmarkSteps, DragSteps):
             qpos_after=after,
             plausibility=self._report(before, after) if outcome is not None else None,
             subject=subject,
+            selection=selection,
         )
         self.records.append(record)
         log.debug("%s %s %s", kind, record.curve, record.energy)

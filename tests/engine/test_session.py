@@ -99,12 +99,18 @@ def test_one_stroke_selects_and_fits() -> None:
     # the matched vertices land within a millimetre or so of the stroke: 0.2 mm measured
     assert np.abs(curve_points(session, "rig:axe_handle") - target).max() < 2 * MM
     assert not np.allclose(now, target, atol=2e-2)
-    # alternates lie on other parts of the scene than the pick and each other
-    bodies = {c.name: set(c.bodies.tolist()) for c in session.curves}
-    seen = set(bodies["rig:axe_handle"])
-    for name, _ in record.alternates:
-        assert not bodies[name] & seen, name
-        seen |= bodies[name]
+    # chosen by the solved edit: the pick's solved curve lies on the stroke, closer than
+    # any alternative's; alternatives are other curves, each a different edit
+    sel = record.selection
+    assert sel is not None and sel.curve == "rig:axe_handle"
+    assert sel.score < 2 * MM and set(sel.joints) >= {"right_elbow", "left_elbow"}
+    assert sel.targets.shape == (sel.vertices.size, 3) and 0.0 < sel.coverage <= 1.0
+    names = [name for name, _ in sel.alternatives]
+    assert names == [name for name, _ in record.alternates][: len(names)]
+    assert "rig:axe_handle" not in names and len(set(names)) == len(names)
+    scores = [score for _, score in sel.alternatives]
+    assert scores == sorted(scores) and all(score > sel.score for score in scores)
+    assert record.alternates  # next candidate has somewhere to go (unsolved matches too)
 
 
 def test_axe_outlines_move_like_the_axe_handle() -> None:
@@ -193,7 +199,10 @@ def test_toggle_constraint_changes_the_solve() -> None:
     assert np.abs(target - now).max() > 0.03
     outcomes = {}
     for toggled in (False, True):
-        session = new_session()
+        # rig curves only: the toggle's effect on the solve, not on which curve is picked
+        # (with the grips on, an arm outline that lies nearer the stroke may win)
+        scene.reset()
+        session = Session(scene, abstraction=False)
         if toggled:
             session.feed(ActionEvent(time=0.05, action="toggle_constraint", argument="grips"))
         (record,) = session.feed_all(stroke_events(dense(target), 0.1))

@@ -1,0 +1,228 @@
+"""Scene-level benchmark of one-stroke edits: does the character take the pose the person meant?
+
+    python3 benchmarks/bench_one_stroke.py [--trials 30] [--seed 0] [--out out/bench_one_stroke]
+        [--scenes stance,raise,strike,humanoid]
+
+For each scene (the axe chopper at its stance, raise and strike keyframes; the gymnasium
+humanoid loaded with `load_mjcf`) and each move band (4-10 cm, 10-25 cm), `--trials` trials
+(benchmarks/one_stroke/trials.py): one curve's attribute group moved by a random feasible
+change, the moved curve drawn with the CHI 2017 participants' noise from a plausible eye, fed
+to a fresh `Session` as a recording would be. Three methods, in the same run, on the same
+strokes, through the same engine and solve:
+- `session`: the engine as a user runs it (every curve the viewer sees, selection and edit);
+- `nearest`: the curve nearest to the stroke (mean closest-point distance), then the edit;
+- `oracle`: handed the intended curve (isolates the solve and the correspondence).
+Per trial: the group moved (the picked curve has the intended curve's attribute set), the
+exact curve, fit (RMS of the intended curve's points to where they were meant, < 20 mm is a
+success), constraint violations (m, and rad with every joint range, declared or not) and the
+stroke-end-to-record latency. Tables per scene and band, pooled totals, the latency p50/p95/
+p99; written to OUT/report.md and OUT/report.json. Single-threaded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+import zlib
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from matching_trials.baselines import nearest
+from matching_trials.noise import calibrate
+from one_stroke.run import Outcome, run_session
+from one_stroke.trials import SIZE_BANDS, EditTrial, make_trial, plausible_eye
+
+import scenes
+from squidgets3d import Session, SquidgetCurve, abstraction_curves, rig_curves
+from squidgets3d.engine import default_eye, rig_body_attributes
+from squidgets3d.matching import warm_up
+
+METHODS = ("session", "nearest", "oracle")
+
+
+def humanoid_path() -> Path:
+    import gymnasium
+
+    return Path(gymnasium.__file__).parent / "envs" / "mujoco" / "assets" / "humanoid.xml"
+
+
+def load(name: str) -> tuple[scenes.Scene, np.ndarray]:
+    """(scene, start pose) for a benchmark scene name."""
+    if name == "humanoid":
+        scene = scenes.load_mjcf(humanoid_path())
+        scene.reset()
+    else:
+        scene = scenes.load("axe_chopper")
+        scene.reset(name)
+    return scene, scene.data.qpos.copy()
+
+
+def visible_curves(scene: scenes.Scene, eye: np.ndarray) -> list[SquidgetCurve]:
+    """What the session would show from `eye`: abstraction curves, then rig curves."""
+    return [
+        *abstraction_curves(scene, eye, attributes=rig_body_attributes(scene)),
+        *rig_curves(scene),
+    ]
+
+
+def run_scene(name: str, trials_per_band: int, seed: int, noise) -> list[dict]:
+    scene, q0 = load(name)
+    base_eye = default_eye(scene)
+    centre = scene.data.subtree_com[scene.character_bodies()[0]].copy()
+    rows = []
+    for b, band in enumerate(SIZE_BANDS):
+        made = 0
+        k = 0
+        while made < trials_per_band and k < trials_per_band * 4:
+            trial_seed = seed * 1_000_003 + zlib.crc32(name.encode()) % 10_000 * 1000 + b * 500 + k
+            k += 1
+            rng = np.random.default_rng(trial_seed)
+            eye = plausible_eye(scene, centre, base_eye, rng)
+            scene.data.qpos[:] = q0
+            scene.forward()
+            curves = visible_curves(scene, eye)
+            by_name = {c.name: c for c in curves}
+            trial = make_trial(scene, name, q0, curves, eye, band, noise, trial_seed)
+            if trial is None:
+                continue
+            made += 1
+            intended = by_name[trial.intended]
+            near = curves[
+                nearest(
+                    trial.stroke,
+                    [c.world_points(scene.data) for c in curves],
+                    [c.closed for c in curves],
+                )[0]
+            ]
+            makers = {
+                "session": lambda s, t: Session(s, eye=t.eye),
+                "nearest": lambda s, t, c=near: Session(s, eye=t.eye, curves=[c]),
+                "oracle": lambda s, t, c=intended: Session(s, eye=t.eye, curves=[c]),
+            }
+            outcomes = {
+                m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS
+            }
+            rows.append(_row(trial, outcomes))
+    return rows
+
+
+def _curve_of(session: Session, name: str) -> SquidgetCurve | None:
+    return next((c for c in session.curves if c.name == name), None)
+
+
+def _row(trial: EditTrial, outcomes: dict[str, Outcome]) -> dict:
+    return {
+        "scene": trial.scene,
+        "band": trial.band,
+        "seed": trial.seed,
+        "intended": trial.intended,
+        "move": trial.move,
+        **{
+            f"{m}.{k}": getattr(o, k)
+            for m, o in outcomes.items()
+            for k in (
+                "picked",
+                "kind",
+                "exact",
+                "group",
+                "fit",
+                "violation_m",
+                "violation_rad",
+                "seconds",
+            )
+        },
+    }
+
+
+def _share(rows: list[dict], key: str) -> float:
+    return float(np.mean([bool(r[key]) for r in rows])) if rows else float("nan")
+
+
+def _success(rows: list[dict], method: str) -> float:
+    return float(np.mean([r[f"{method}.fit"] < 0.020 for r in rows])) if rows else float("nan")
+
+
+def table(rows: list[dict], title: str) -> str:
+    lines = [
+        f"### {title} ({len(rows)} trials)",
+        "",
+        "| method | group | exact curve | fit < 20 mm | nothing selected "
+        "| worst violation (mm / rad) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for m in METHODS:
+        nothing = np.mean([r[f"{m}.kind"] in ("nothing_selected", "none") for r in rows])
+        vm = max((r[f"{m}.violation_m"] for r in rows), default=0.0)
+        vr = max((r[f"{m}.violation_rad"] for r in rows), default=0.0)
+        lines.append(
+            f"| {m} | {_share(rows, f'{m}.group'):.0%} | {_share(rows, f'{m}.exact'):.0%} | "
+            f"{_success(rows, m):.0%} | {nothing:.0%} | {vm * 1e3:.2f} / {vr:.4f} |"
+        )
+    return "\n".join(lines)
+
+
+def latency(rows: list[dict], method: str) -> str:
+    t = np.array([r[f"{method}.seconds"] for r in rows]) * 1e3
+    p50, p95, p99 = np.percentile(t, [50, 95, 99])
+    return f"{method}: p50 {p50:.1f} ms, p95 {p95:.1f} ms, p99 {p99:.1f} ms ({t.size} edits)"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--trials", type=int, default=30, help="trials per scene and move band")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--scenes", default="stance,raise,strike,humanoid")
+    ap.add_argument("--out", type=Path, default=Path("out/bench_one_stroke"))
+    args = ap.parse_args()
+    warm_up()
+    noise = calibrate()
+    print(f"noise (CHI 2017 mid-air strokes): {noise.describe()}")
+    rows: list[dict] = []
+    started = time.perf_counter()
+    for name in args.scenes.split(","):
+        scene_rows = run_scene(name, args.trials, args.seed, noise)
+        rows.extend(scene_rows)
+        for band in SIZE_BANDS:
+            print()
+            print(table([r for r in scene_rows if r["band"] == band], f"{name}, {band}"))
+        sys.stdout.flush()
+    report = [
+        "# One-stroke edits on real characters",
+        "",
+        f"seed {args.seed}, {args.trials} trials per scene and band; noise: {noise.describe()}",
+        "",
+    ]
+    for name in args.scenes.split(","):
+        for band in SIZE_BANDS:
+            sel = [r for r in rows if r["scene"] == name and r["band"] == band]
+            report += [table(sel, f"{name}, {band}"), ""]
+    report += [
+        table(rows, "all scenes and bands pooled"),
+        "",
+        "## Latency (stroke end to record)",
+        "",
+    ]
+    report += [f"- {latency(rows, m)}" for m in METHODS]
+    text = "\n".join(report) + "\n"
+    print()
+    print(table(rows, "all scenes and bands pooled"))
+    for m in METHODS:
+        print(latency(rows, m))
+    print(f"{len(rows)} trials in {time.perf_counter() - started:.0f} s")
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "report.md").write_text(text)
+    (args.out / "report.json").write_text(json.dumps(rows, indent=1, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

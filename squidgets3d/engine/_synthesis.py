@@ -1,0 +1,150 @@
+"""Analysis by synthesis: choose a one-stroke edit by what it does, not by match energy alone.
+
+A one-stroke edit is drawn where a curve should go. The matcher ranks curves by how well
+the stroke resembles each of them *now*; siblings (a hand's crease and its silhouette, the
+axe's outline and its handle's rig curve) resemble it alike, yet only the curve meant lands
+on the stroke once the pose is solved. So for the best few candidates, and for each of a
+few correspondence hypotheses between stroke and curve, the edit is solved, and the
+candidate whose *solved* curve lies on the stroke wins.
+
+Candidates (`plausible_candidates`): the matches within `ENERGY_SPREAD` times the best
+energy (a stroke must still look like the curve it moves), at most a few.
+
+Hypotheses for one candidate (`correspondence_hypotheses`):
+- `matched`: the matcher's own correspondence (it may cover only part of the curve: a
+  stroke over part of a long outline);
+- `spread`: the whole stroke spread over the whole curve by arc length, in the matched
+  direction (a stroke traced over all of a curve; the matcher's partial matching slides
+  on round or symmetric outlines and claims only part of it). On a closed curve the loop
+  starts at the matched start point.
+
+The score (`synthesis_score`, metres): the mean of the stroke's distance to the solved curve
+(is the stroke explained?) and the claimed vertices' distance to the stroke (does the
+claimed part lie on it?), plus the worst constraint violation. A stroke is rejected only
+when no hypothesis gets near it (`reaches`), relative to the stroke's size.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from squidgets3d.engine._targets import arc_lengths, vertex_targets
+from squidgets3d.matching import CurveMatch
+from squidgets3d.polyline import (
+    arc_length_params,
+    closest_points_on_polyline,
+    points_at_arc_length,
+    polyline_length,
+    resample_by_count,
+)
+
+# Samples of stroke and curve in a spread hypothesis and in the score.
+SPREAD_SAMPLES = 48
+SCORE_SAMPLES = 32
+# A match claiming at least this share of its curve already spreads the stroke over it.
+FULL_COVERAGE = 0.9
+# Candidates whose match energy is within this factor of the best are solved: the curve a
+# person meant was within 1.6 times the best energy in 83 % and within 3 times in all of 120
+# benchmark trials (bench_one_stroke, 4 scenes); farther ones do not look like the stroke
+# (an axe handle bent onto a stroke drawn along the arm may fit it, but was not meant).
+ENERGY_SPREAD = 3.0
+# A stroke is reached when the best solved curve lies, on average, within this share of
+# the stroke's length of it (and never needs to be closer than REACH_FLOOR [m]): mid-air
+# strokes of a curve that was reached lie about 1-2 cm off it (depth offset, size error).
+REACH_SHARE = 0.25
+REACH_FLOOR = 0.03
+
+
+@dataclass(frozen=True, eq=False)
+class Hypothesis:
+    """A candidate correspondence: `match` (its params and point pairs) named `label`."""
+
+    label: str
+    match: CurveMatch
+
+
+def _closed_loop(world: np.ndarray) -> np.ndarray:
+    return np.vstack([world, world[:1]])
+
+
+def correspondence_hypotheses(
+    match: CurveMatch, world: np.ndarray, closed: bool, stroke: np.ndarray
+) -> list[Hypothesis]:
+    """The matcher's correspondence, then (unless it already claims nearly all of the
+    curve) the whole stroke spread over the whole curve in the matched direction.
+
+    world: (k, 3) [m] the curve now; stroke: (n, 3) [m]."""
+    out = [Hypothesis("matched", match)]
+    if match.click or match.coverage >= FULL_COVERAGE or stroke.shape[0] < 2:
+        return out
+    _, length = arc_lengths(world, closed)
+    if length <= 0.0 or polyline_length(stroke) <= 0.0:
+        return out
+    poly = _closed_loop(world) if closed else world
+    sp = arc_length_params(stroke)
+    stroke_at = np.linspace(0.0, float(sp[-1]), SPREAD_SAMPLES)
+    backwards = match.curve_params.size > 1 and match.curve_params[-1] < match.curve_params[0]
+    if closed:  # once round the loop from the matched start, the matched way round
+        sign = -1.0 if backwards else 1.0
+        along = float(match.curve_params[0]) + sign * np.linspace(0.0, length, SPREAD_SAMPLES)
+        at = np.mod(along, length)
+    else:
+        along = (
+            np.linspace(length, 0.0, SPREAD_SAMPLES)
+            if backwards
+            else np.linspace(0.0, length, SPREAD_SAMPLES)
+        )
+        at = along
+    curve_points = points_at_arc_length(poly, at, params=arc_length_params(poly))
+    spread = replace(
+        match,
+        coverage=1.0,
+        curve_params=along,
+        stroke_params=stroke_at,
+        curve_points=curve_points,
+        stroke_points=points_at_arc_length(stroke, stroke_at, params=sp),
+    )
+    return [*out, Hypothesis("spread", spread)]
+
+
+def plausible_candidates(pool: list[CurveMatch], limit: int) -> list[CurveMatch]:
+    """The matches worth solving: within ENERGY_SPREAD times the best energy, at most
+    `limit`, best first (`pool` sorted by energy)."""
+    if not pool:
+        return []
+    bound = ENERGY_SPREAD * max(pool[0].energy, 1e-12)
+    return [m for m in pool if m.energy <= bound][:limit]
+
+
+def hypothesis_targets(
+    hypothesis: Hypothesis, world: np.ndarray, closed: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex indices (v,) and targets (v, 3) [m] of one hypothesis."""
+    m = hypothesis.match
+    return vertex_targets(world, closed, m.curve_params, m.curve_points, m.stroke_points)
+
+
+def synthesis_score(
+    solved: np.ndarray, closed: bool, claimed: np.ndarray, stroke: np.ndarray, violation: float
+) -> float:
+    """[m] how far the solved curve is from the stroke; lower is better.
+
+    solved: (k, 3) [m] the curve at the solved pose; claimed: (v,) the vertices the
+    hypothesis moved; stroke: (n, 3) [m]; violation: worst constraint violation [m or rad]
+    of the solved pose (a pose that breaks a constraint does not win on fit)."""
+    poly = _closed_loop(solved) if closed else solved
+    samples = resample_by_count(stroke, SCORE_SAMPLES) if stroke.shape[0] > 1 else stroke
+    explained = float(closest_points_on_polyline(poly, samples)[2].mean())
+    if stroke.shape[0] > 1:
+        on_stroke = float(closest_points_on_polyline(stroke, solved[claimed])[2].mean())
+    else:
+        on_stroke = float(np.linalg.norm(solved[claimed] - stroke[0], axis=1).min())
+    return 0.5 * (explained + on_stroke) + max(float(violation), 0.0)
+
+
+def reaches(score: float, stroke: np.ndarray) -> bool:
+    """Whether a solved curve `score` [m] away from `stroke` (n, 3) counts as reaching it."""
+    length = polyline_length(stroke) if stroke.shape[0] > 1 else 0.0
+    return score <= max(REACH_SHARE * length, REACH_FLOOR)
