@@ -138,6 +138,7 @@ def _row(trial: EditTrial, outcomes: dict[str, Outcome]) -> dict:
                 "violation_m",
                 "violation_rad",
                 "seconds",
+                "score",
             )
         },
     }

@@ -33,6 +33,7 @@ class Outcome:
     violation_m: float  # [m] worst violation of a constraint measured in metres
     violation_rad: float  # [rad] worst of joint limits (declared or not) and rotation locks
     seconds: float  # stroke end to edit record (matching + solve)
+    score: float  # [m] the picked edit's solved curve to the stroke (SelectionReport.score)
 
     @property
     def success(self) -> bool:
@@ -122,4 +123,7 @@ def run_session(
         violation_m=v_m,
         violation_rad=v_rad,
         seconds=seconds,
+        score=record.selection.score
+        if record is not None and record.selection is not None
+        else math.nan,
     )

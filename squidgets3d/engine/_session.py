@@ -13,7 +13,7 @@ import logging
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -50,6 +50,11 @@ from squidgets3d.engine._targets import vertex_targets
 from squidgets3d.errors import InputError
 from squidgets3d.events import HANDS, WORKFLOWS, ActionEvent, ControllerSample, HeadSample
 from squidgets3d.matching import CurveMatch, MatchWeights, match_curves
+from squidgets3d.polyline import (
+    arc_length_params,
+    closest_points_on_polyline,
+    points_at_arc_length,
+)
 from squidgets3d.solve import PlausibilityReport, plausibility
 
 if TYPE_CHECKING:  # persistence imports the engine's state: imported where used at run time
@@ -74,6 +79,10 @@ EYE_MOVE_THRESHOLD = 0.10
 ALTERNATE_POOL = 12
 # Best matches whose edits a one-stroke stroke solves before choosing (analysis by synthesis).
 SYNTHESIS_CANDIDATES = 8
+# Curves of the same bodies that the stroke traces at the best trial's pose, solved too.
+RETRACE = 2
+# The best trial edits solved to convergence before the choice.
+FINALISTS = 2
 # Iterations of the trial solves that rank candidate edits (most solves converge in 2-8;
 # the winner is then solved to convergence).
 TRIAL_ITERS = 4
@@ -92,6 +101,20 @@ class _Synthesis:
     targets: np.ndarray
     outcome: EditOutcome
     score: float
+
+
+def _rank(t: _Synthesis) -> tuple[float, int]:
+    return (t.score, t.match.index)
+
+
+def _rebased(m: CurveMatch, world: np.ndarray, closed: bool) -> CurveMatch:
+    """Match `m` (made at another pose) with its curve points taken at the same arc
+    lengths along `world` (k, 3) [m], the curve at the current pose."""
+    poly = np.vstack([world, world[:1]]) if closed else world
+    params = arc_length_params(poly)
+    at = np.mod(m.curve_params, params[-1]) if closed and params[-1] > 0 else m.curve_params
+    at = np.clip(at, 0.0, params[-1])
+    return replace(m, curve_points=points_at_arc_length(poly, at, params=params))
 
 
 def _distinct_edits(
@@ -565,9 +588,20 @@ class Session(BookmarkSteps, DragSteps):
         editable = [m for m in pool if self.curves[m.index].kind != "bookmark"]
         for m in plausible_candidates(editable, self.synthesis_candidates):
             trials.extend(self._synthesize(m, points, before))
-        trials.sort(key=lambda t: (t.score, t.match.index))
-        if trials and trials[0].outcome.status == "max_iters":  # a trial solve: finish it
-            trials[0] = self._finished(trials[0], points, before)
+        trials.sort(key=_rank)
+        if trials:  # what the stroke traces once the pose is there (a sibling, often)
+            for m in self._rematched(trials[0], points, {t.match.index for t in trials}):
+                trials.extend(self._synthesize(m, points, before))
+            trials.sort(key=_rank)
+        # trial solves stop early: finish the best few, then choose
+        for i in range(min(FINALISTS, len(trials))):
+            if trials[i].outcome.status == "max_iters":
+                trials[i] = self._finished(trials[i], points, before)
+        trials.sort(key=_rank)
+        if trials:  # the winner's targets re-taken where its solved curve meets the stroke
+            refined = self._refined(trials[0], points, before)
+            if refined.score < trials[0].score:
+                trials[0] = refined
         if not trials or not reaches(trials[0].score, points):
             self._selection, self._nothing = None, True
             return self._record(
@@ -612,6 +646,40 @@ class Session(BookmarkSteps, DragSteps):
             alternatives=tuple((self.curves[a.match.index].name, a.score) for a in alternates),
         )
 
+    def _rematched(
+        self, trial: _Synthesis, points: np.ndarray, solved: set[int]
+    ) -> list[CurveMatch]:
+        """Matches of the stroke at the pose `trial` reached, against curves of the same
+        bodies not solved yet, in the current pose's coordinates: the best RETRACE of them.
+
+        At a solved pose near the one meant, the stroke lies over the curve the person drew
+        (a crease's edit may bring the hand there, and then its outline is what was drawn)."""
+        trial_bodies = self._bodies[trial.match.index]
+        near = [
+            i
+            for i, c in enumerate(self.curves)
+            if i not in solved and c.kind != "bookmark" and self._bodies[i] & trial_bodies
+        ]
+        if not near:
+            return []
+        self._scratch.qpos[:] = trial.outcome.qpos
+        mujoco.mj_kinematics(self.model, self._scratch)
+        found = match_curves(
+            points,
+            [self.curves[i].world_points(self._scratch) for i in near],
+            closed=[self._closed[i] for i in near],
+            weights=self._weights("select"),
+            eye=self._eye,
+            top_k=RETRACE,
+            max_energy=math.inf,
+        )
+        out = []
+        for f in found:
+            index = near[f.index]
+            world = self.curves[index].world_points(self.data)
+            out.append(_rebased(replace(f, index=index), world, self._closed[index]))
+        return out
+
     def _synthesize(
         self, m: CurveMatch, points: np.ndarray, before: np.ndarray
     ) -> list[_Synthesis]:
@@ -626,6 +694,19 @@ class Session(BookmarkSteps, DragSteps):
                 self._solved(h.label, h.match, vertices, targets, points, before, TRIAL_ITERS)
             )
         return out
+
+    def _refined(self, trial: _Synthesis, points: np.ndarray, before: np.ndarray) -> _Synthesis:
+        """One closest-point step: each moved vertex targets the stroke point nearest to it
+        at the trial's solved pose (the correspondence no longer slides along the stroke),
+        solved again from `before`."""
+        curve = self.curves[trial.match.index]
+        self._scratch.qpos[:] = trial.outcome.qpos
+        mujoco.mj_kinematics(self.model, self._scratch)
+        solved = curve.world_points(self._scratch)[trial.vertices]
+        if points.shape[0] < 2:
+            return trial
+        targets = closest_points_on_polyline(points, solved)[0]
+        return self._solved("refined", trial.match, trial.vertices, targets, points, before, None)
 
     def _finished(self, trial: _Synthesis, points: np.ndarray, before: np.ndarray) -> _Synthesis:
         """The trial's edit solved to convergence (the editor's own iteration limit)."""
@@ -656,9 +737,8 @@ class Session(BookmarkSteps, DragSteps):
         self._scratch.qpos[:] = outcome.qpos
         mujoco.mj_kinematics(self.model, self._scratch)
         worst = max((v for _, v in outcome.violations), default=0.0)
-        score = synthesis_score(
-            curve.world_points(self._scratch), curve.closed, vertices, points, worst
-        )
+        solved = curve.world_points(self._scratch)
+        score = synthesis_score(solved, curve.closed, vertices, points, worst)
         return _Synthesis(label, m, vertices, targets, outcome, score)
 
     def _distinct(self, found: list[CurveMatch]) -> list[CurveMatch]:
