@@ -20,6 +20,7 @@ from scenes._definition import SquidgetDefinition as SquidgetDefinition  # noqa:
 from scenes._registry import available as available  # noqa: E402
 from scenes._registry import load as load  # noqa: E402
 from scenes._registry import load_mjcf as load_mjcf  # noqa: E402
+from scenes._registry import mjcf_file as mjcf_file  # noqa: E402
 from scenes._scene import JointInfo as JointInfo  # noqa: E402
 from scenes._scene import Scene as Scene  # noqa: E402
 from scenes.errors import SceneError as SceneError  # noqa: E402

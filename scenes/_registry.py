@@ -60,6 +60,11 @@ def entry(name: str) -> SceneEntry:
     return _REGISTRY[name]
 
 
+def mjcf_file(name: str) -> Path:
+    """The MJCF file of registered scene `name` (raises `UnknownSceneError` like `load`)."""
+    return entry(name).xml
+
+
 def load(name: str) -> Scene:
     """Load a registered scene with its squidget definition, reset to its default keyframe."""
     item = entry(name)

@@ -67,15 +67,15 @@ def expect_object(
     `required` and `optional` (an unknown key is named with close matches)."""
     if not isinstance(value, dict):
         raise FieldError(path, f"expected a JSON object, got {show(value)}")
-    for key in required:
-        if key not in value:
-            raise FieldError(join(path, key), "missing")
     allowed = (*required, *optional)
-    for key in value:
+    for key in value:  # first: a misspelt key is named as such, not as a missing one
         if key not in allowed:
             raise FieldError(
                 join(path, key), f"unknown field{close_matches(key, allowed, limit=20)}"
             )
+    for key in required:
+        if key not in value:
+            raise FieldError(join(path, key), "missing")
     return value
 
 

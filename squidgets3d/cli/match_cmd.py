@@ -14,6 +14,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+from scenes import json_fields as fields
+from squidgets3d import strict_json
 from squidgets3d.cli._args import vector3
 from squidgets3d.errors import MatchInputError
 from squidgets3d.matching import PRESETS, MatchWeights, match_curves
@@ -74,42 +76,71 @@ def _positive_int(text: str) -> int:
     return value
 
 
-def _read_json(path: Path, key: str) -> dict[str, Any]:
+MAX_TIME = 1e9
+"""Largest absolute stroke time [s] accepted."""
+
+
+def _read_json(path: Path) -> Any:
+    """The JSON value of `path`, read strictly (UTF-8, no NaN/Infinity, no duplicate keys)."""
     try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise MatchInputError(f"{path}: not valid JSON ({exc.msg}, line {exc.lineno})") from exc
-    if not isinstance(data, dict) or key not in data:
-        raise MatchInputError(f'{path}: expected a JSON object with "{key}"')
-    return data
+        return strict_json.read_file(path)
+    except strict_json.StrictJSONError as exc:
+        raise MatchInputError(f"{path}: {strict_json.describe(exc)}") from None
 
 
-def load_stroke(path: Path) -> list[Any]:
-    """The stroke's points from STROKE.json (``times``, when present, must match in count)."""
-    data = _read_json(path, "points")
-    points, times = data["points"], data.get("times")
-    if not isinstance(points, list):
-        raise MatchInputError(f'{path}: "points" must be a list of [x, y, z]')
-    if times is not None and (not isinstance(times, list) or len(times) != len(points)):
-        raise MatchInputError(f'{path}: "times" must list one time per point')
+def load_stroke(path: Path) -> list[tuple[float, float, float]]:
+    """The stroke's points from STROKE.json, each within +-1000 m; ``times``, when present,
+    must be one finite time per point [s], strictly increasing.
+
+    Raises:
+        MatchInputError: naming the file and the field (``points[3]``), what was received and
+            what is valid.
+    """
+    data = _read_json(path)
+    try:
+        obj = fields.expect_object(data, "", required=("points",), optional=("times",))
+        points = fields.points(obj["points"], "points")
+        if "times" in obj:
+            times = fields.array(obj["times"], "times", what="times [s]")
+            if len(times) != len(points):
+                raise fields.FieldError(
+                    "times", f"expected one time per point ({len(points)}), got {len(times)}"
+                )
+            previous = -math.inf
+            for i, t in enumerate(times):
+                time = fields.number(t, f"times[{i}]", -MAX_TIME, MAX_TIME, what="a time [s]")
+                if time <= previous:
+                    raise fields.FieldError(
+                        f"times[{i}]",
+                        f"times must increase strictly; got {time!r} after {previous!r}",
+                    )
+                previous = time
+    except fields.FieldError as exc:
+        raise MatchInputError(f"{path}: {exc}") from None
     return points
 
 
 def load_curves(path: Path) -> tuple[list[str], list[Any], list[bool]]:
-    """Names, points and closed flags from CURVES.json."""
-    entries = _read_json(path, "curves")["curves"]
-    if not isinstance(entries, list):
-        raise MatchInputError(f'{path}: "curves" must be a list')
+    """Names, points (each within +-1000 m) and closed flags from CURVES.json.
+
+    Raises:
+        MatchInputError: naming the file and the field (``curves[2].points[0]``).
+    """
+    data = _read_json(path)
     names, points, closed = [], [], []
-    for i, entry in enumerate(entries):
-        if not isinstance(entry, dict) or "points" not in entry:
-            raise MatchInputError(f'{path}: curves[{i}] must be an object with "points"')
-        names.append(str(entry.get("name", f"curve{i}")))
-        points.append(entry["points"])
-        flag = entry.get("closed", False)
-        if not isinstance(flag, bool):
-            raise MatchInputError(f"{path}: curves[{i}].closed must be true or false")
-        closed.append(flag)
+    try:
+        obj = fields.expect_object(data, "", required=("curves",))
+        entries = fields.array(obj["curves"], "curves", min_items=1, what="curves")
+        for i, entry in enumerate(entries):
+            where = f"curves[{i}]"
+            item = fields.expect_object(
+                entry, where, required=("points",), optional=("name", "closed")
+            )
+            names.append(fields.text(item.get("name", f"curve{i}"), f"{where}.name"))
+            points.append(fields.points(item["points"], f"{where}.points", min_items=2))
+            closed.append(fields.boolean(item.get("closed", False), f"{where}.closed"))
+    except fields.FieldError as exc:
+        raise MatchInputError(f"{path}: {exc}") from None
     return names, points, closed
 
 

@@ -28,10 +28,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     verbs = p.add_subparsers(dest="verb", metavar="VERB", required=True)
     info = verbs.add_parser("info", help="scene, pose, canvases, bookmarks, chains, history")
     info.add_argument("file", type=Path, help="the session file")
+    _mjcf_option(info)
     info.set_defaults(func=run_info)
     export = verbs.add_parser("export", help="poses and chains as MJCF keyframes")
     export.add_argument("file", type=Path, help="the session file")
     export.add_argument("--out", type=Path, default=Path("out/session"), help="output folder")
+    _mjcf_option(export)
     export.add_argument(
         "--steps",
         type=int,
@@ -50,24 +52,39 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     render.add_argument("file", type=Path, help="the session file")
     render.add_argument("--out", type=Path, default=Path("session.png"), help="PNG to write")
     render.add_argument("--size", type=image_size, default=(1280, 960), help="WxH pixels")
+    _mjcf_option(render)
     render.set_defaults(func=run_render)
 
 
-def _open(path: Path):  # type: ignore[no-untyped-def]
+def _mjcf_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--mjcf",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help=(
+            "the MJCF file of the session's scene, instead of the file's own `mjcf` (which "
+            "must lie under the session file's folder or be a registered scene's)"
+        ),
+    )
+
+
+def _open(path: Path, mjcf: Path | None = None):  # type: ignore[no-untyped-def]
     """The saved session's scene and a Session holding it (read and checked first)."""
     import scenes
     from squidgets3d.engine import Session
-    from squidgets3d.persistence import read_session_file
+    from squidgets3d.persistence import read_session_file, resolve_mjcf
 
     saved = read_session_file(path)
-    scene = scenes.load_mjcf(saved.mjcf, saved.scene) if saved.mjcf else scenes.load(saved.scene)
+    source = resolve_mjcf(saved, path, override=mjcf)
+    scene = scenes.load_mjcf(source, saved.scene) if source else scenes.load(saved.scene)
     session = Session(scene, abstraction=False)
     session.load(path)
     return saved, session
 
 
 def run_info(args: argparse.Namespace) -> int:
-    saved, session = _open(args.file)
+    saved, session = _open(args.file, args.mjcf)
     board = session.board
     print(f"{args.file}: scene {saved.scene}, workflow {saved.workflow}, nq {saved.nq}")
     print(
@@ -97,7 +114,7 @@ def run_info(args: argparse.Namespace) -> int:
 def run_export(args: argparse.Namespace) -> int:
     from squidgets3d.replay._keyframes import write_keyframe_files
 
-    _, session = _open(args.file)
+    _, session = _open(args.file, args.mjcf)
     scene, board = session.scene, session.board
     poses = [("current", session.qpos), *((b.name, b.qpos) for b in board.bookmarks)]
     keys, standalone = write_keyframe_files(
@@ -126,7 +143,7 @@ def run_render(args: argparse.Namespace) -> int:
     from squidgets3d.bookmarks import board_overlays
     from squidgets3d.rendering import render_image, save_png
 
-    _, session = _open(args.file)
+    _, session = _open(args.file, args.mjcf)
     image = render_image(session.scene, size=args.size, overlays=board_overlays(session.board))
     print(f"picture: {save_png(image, args.out)}")
     return 0

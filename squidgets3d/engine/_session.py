@@ -9,6 +9,7 @@ actions), `_bookmark_steps` (strokes on canvases, restores, chains) and `_drag_s
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import os
@@ -318,9 +319,12 @@ class Session(BookmarkSteps, DragSteps):
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the session (scene, workflow, document and whole history) to a session
         file, atomically (docs/session-format.md). Returns the path."""
-        from squidgets3d.persistence import write_session_file
+        from squidgets3d.persistence import mjcf_for_file, write_session_file
 
-        write_session_file(path, self.saved())
+        saved = self.saved()
+        if saved.mjcf is not None:  # read back relative to the session file's folder
+            saved = dataclasses.replace(saved, mjcf=mjcf_for_file(saved.mjcf, path))
+        write_session_file(path, saved)
         return Path(path)
 
     def saved(self) -> SavedSession:

@@ -9,6 +9,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from scenes.json_fields import MAX_ABS_COORDINATE
 from squidgets3d.errors import MatchInputError
 from squidgets3d.matching._validate_kernels import curve_summaries
 from squidgets3d.matching._weights import MatchWeights
@@ -76,6 +77,11 @@ def check_inputs(
         raise MatchInputError(f"stroke: expected an (n, 3) array with n >= 1, got {points.shape}")
     if not np.all(np.isfinite(points)):
         raise MatchInputError("stroke: contains NaN or infinite values")
+    if np.any(np.abs(points) > MAX_ABS_COORDINATE):
+        raise MatchInputError(
+            f"stroke: coordinates must lie within +-{MAX_ABS_COORDINATE:g} m, got "
+            f"{float(np.max(np.abs(points))):g}"
+        )
     if isinstance(curves, np.ndarray) and curves.ndim == 2:
         raise MatchInputError("curves: expected a sequence of (m, 3) arrays, got one array")
     try:
@@ -91,6 +97,11 @@ def check_inputs(
     bad, lengths, longest, closing, low, high = curve_summaries(stacked, starts)
     if bad >= 0:
         raise MatchInputError(f"curves[{bad}]: contains NaN or infinite values")
+    outside = np.flatnonzero(np.any((low < -MAX_ABS_COORDINATE) | (high > MAX_ABS_COORDINATE), 1))
+    if outside.size:  # bounded coordinates keep every length (sums of segments) finite
+        raise MatchInputError(
+            f"curves[{int(outside[0])}]: coordinates must lie within +-{MAX_ABS_COORDINATE:g} m"
+        )
     if np.any(lengths <= 0.0):
         bad = int(np.flatnonzero(lengths <= 0.0)[0])
         raise MatchInputError(f"curves[{bad}]: zero-length curve (all points coincide)")
@@ -116,8 +127,14 @@ def check_inputs(
     eye_array = None
     if eye is not None:
         eye_array = _float_array(eye, "eye")
-        if eye_array.shape != (3,) or not np.all(np.isfinite(eye_array)):
-            raise MatchInputError(f"eye: expected 3 finite numbers [m], got {eye!r}")
+        if (
+            eye_array.shape != (3,)
+            or not np.all(np.isfinite(eye_array))
+            or np.any(np.abs(eye_array) > MAX_ABS_COORDINATE)
+        ):
+            raise MatchInputError(
+                f"eye: expected 3 finite numbers [m] within +-{MAX_ABS_COORDINATE:g}, got {eye!r}"
+            )
     if top_k is not None and (
         isinstance(top_k, bool) or not isinstance(top_k, int | np.integer) or top_k < 1
     ):

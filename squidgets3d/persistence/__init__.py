@@ -8,7 +8,7 @@ fits the scene it is to be loaded into. Nothing here changes a running session.
 
 from __future__ import annotations
 
-from squidgets3d.persistence._atomic import atomic_write_bytes as atomic_write_bytes
+from squidgets3d.atomic_write import atomic_write_bytes as atomic_write_bytes
 from squidgets3d.persistence._check import check_against_scene as check_against_scene
 from squidgets3d.persistence._encode import FORMAT_NAME as FORMAT_NAME
 from squidgets3d.persistence._encode import FORMAT_VERSION as FORMAT_VERSION
@@ -16,6 +16,8 @@ from squidgets3d.persistence._file import parse_session_text as parse_session_te
 from squidgets3d.persistence._file import read_session_file as read_session_file
 from squidgets3d.persistence._file import session_bytes as session_bytes
 from squidgets3d.persistence._file import write_session_file as write_session_file
+from squidgets3d.persistence._mjcf import mjcf_for_file as mjcf_for_file
+from squidgets3d.persistence._mjcf import resolve_mjcf as resolve_mjcf
 from squidgets3d.persistence._saved import SavedSession as SavedSession
 from squidgets3d.persistence.errors import SessionFileError as SessionFileError
 from squidgets3d.persistence.errors import SessionVersionError as SessionVersionError

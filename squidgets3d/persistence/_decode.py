@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from scenes.json_fields import MAX_ABS_COORDINATE
 from squidgets3d.bookmarks import Board, Bookmark, Canvas, Chain
 from squidgets3d.engine._history import HistoryEntry
 from squidgets3d.engine._state import SessionState
@@ -76,7 +77,11 @@ def _wrapped(path: str, make: Any) -> Any:
 
 
 def _vector(value: Any, path: str) -> np.ndarray:
-    return np.array(F.numbers(value, path, 3, "[x, y, z]: 3 finite numbers"), dtype=float)
+    want = f"[x, y, z]: 3 finite numbers within +-{MAX_ABS_COORDINATE:g} [m]"
+    vector = F.numbers(value, path, 3, want)
+    if any(abs(v) > MAX_ABS_COORDINATE for v in vector):
+        raise F.FieldError(path, f"expected {want}, got {F.show(value)}")
+    return np.array(vector, dtype=float)
 
 
 def _canvas(row: Any, path: str) -> Canvas:

@@ -8,8 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from squidgets3d import strict_json
+from squidgets3d.atomic_write import atomic_write_bytes
 from squidgets3d.persistence import _fields as F
-from squidgets3d.persistence._atomic import atomic_write_bytes
 from squidgets3d.persistence._decode import VersionTooNew, decode_session
 from squidgets3d.persistence._encode import FORMAT_NAME, encode_session, session_text
 from squidgets3d.persistence._saved import SavedSession

@@ -67,9 +67,12 @@ def test_prints_the_matches_as_json(
     ("stroke_text", "message"),
     [
         ("{", "not valid JSON"),
-        ('{"pts": []}', 'expected a JSON object with "points"'),
-        ('{"points": [[0, 0, 0]], "times": [0, 1]}', '"times" must list one time per point'),
-        ('{"points": [[0, 0, "a"]]}', "stroke: expected numbers"),
+        ('{"pts": []}', "field 'pts': unknown field; did you mean 'points'?"),
+        ('{"points": [[0, 0, 0]], "times": [0, 1]}', "field 'times': expected one time per point"),
+        ('{"points": [[0, 0, "a"]]}', "field 'points[0]': expected [x, y, z] in metres"),
+        ('{"points": [[0, 0, 1e308]]}', "within +-1000"),
+        ('{"points": [[0, 0, NaN]]}', "NaN is not a valid number"),
+        ('{"points": [[0, 0, 0], [1, 0, 0]], "times": [1, 1]}', "times must increase strictly"),
     ],
 )
 def test_bad_files_give_one_line(
@@ -91,3 +94,23 @@ def test_bad_options_are_rejected(files: tuple[Path, Path]) -> None:
         main(["match", str(stroke), str(curves), "--eye", "1,2"])
     with pytest.raises(SystemExit):
         main(["match", str(stroke), str(curves), "--preset", "axe"])
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        (b'{"curves": [{"points": [[0, 0, 0], [1, 0, 0]]}]}\xff', "not valid UTF-8 at byte 49"),
+        (b'{"curves": [], "curves": []}', "key 'curves' appears twice"),
+        (b'{"curves": []}', "field 'curves': expected 1 to"),
+        (b'{"curves": [{"points": [[0, 0, 0], [1e308, 0, 0]]}]}', "curves[0].points[1]"),
+        (b'{"curves": [{"points": [[0, 0, 0], [1, 0, 0]], "closed": "no"}]}', "true or false"),
+    ],
+)
+def test_bad_curve_files_give_one_line(
+    files: tuple[Path, Path], capsys: pytest.CaptureFixture[str], data: bytes, message: str
+) -> None:
+    stroke, curves = files
+    curves.write_bytes(data)
+    assert main(["match", str(stroke), str(curves)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(curves) in err and err.count("\n") == 1

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from _session_fixtures import axe_session
 
-import squidgets3d.persistence._atomic as atomic
+import squidgets3d.atomic_write as atomic
 from squidgets3d.persistence import (
     SessionFileError,
     read_session_file,

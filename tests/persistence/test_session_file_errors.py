@@ -239,7 +239,8 @@ CASES = [
     ),
     (
         _set(["bookmarks", 1, "points", 0], [1.0, 2.0]),
-        "field 'bookmarks[1].points[0]': expected [x, y, z]: 3 finite numbers, got 2 values",
+        "field 'bookmarks[1].points[0]': expected [x, y, z]: 3 finite numbers within +-1000 "
+        "[m], got 2 values",
     ),
     (
         _set(["bookmarks", 1, "qpos"], [0.0] * 50),

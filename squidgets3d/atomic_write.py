@@ -1,5 +1,9 @@
 """Atomic file replacement: after a crash at any moment the file is the old one or the new one.
 
+Every file the project writes goes through here (session files, `report.json`,
+`timings.json`, keyframe and scene XML, `vr --summary`, `curves --json`, PNGs); recordings
+alone are appended line by line instead (each complete line survives a crash).
+
 The new bytes go to a temporary file in the same directory (same file system, so the rename
 is atomic), are flushed and `os.fsync`ed, then `os.replace` swaps it in, and the directory
 is fsynced so the rename itself survives a power loss. A temporary file left by a process
@@ -39,6 +43,13 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
             os.unlink(tmp)
         raise
     _fsync_directory(target.parent)
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Replace (or create) `path` with `text` encoded as UTF-8, atomically (see
+    `atomic_write_bytes`). Raises `OSError`, or `UnicodeEncodeError` for a lone surrogate
+    (before anything is written)."""
+    atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def _fsync_directory(directory: Path) -> None:
