@@ -7,8 +7,9 @@ stays lost for longer than `tracking_timeout` seconds the stroke ends cleanly at
 valid sample, and the trigger must be released before a new stroke can begin.
 
 Time handling (documented, tested): a sample older than the previous one of the same hand
-raises `InputError` and leaves the builder unchanged; a sample with the same time as the
-previous one is ignored for drawing (stroke times are strictly increasing).
+raises `InputError` and leaves the builder unchanged, and so does a sample with the same
+time as the previous one while a stroke is being drawn (stroke times are strictly increasing,
+as in recordings); outside a stroke a repeated time is ignored for drawing.
 """
 
 from __future__ import annotations
@@ -128,7 +129,8 @@ class StrokeBuilder:
     def feed(self, sample: ControllerSample) -> Stroke | None:
         """Take one sample of this hand; return the stroke it completes, if any.
 
-        Raises InputError for a sample of another hand or older than the previous one.
+        Raises InputError for a sample of another hand, older than the previous one, or (while
+        a stroke is drawn) at the same time as the previous one; the builder is then unchanged.
         """
         if not isinstance(sample, ControllerSample):
             raise InputError(f"expected a ControllerSample, got {type(sample).__name__}")
@@ -140,6 +142,11 @@ class StrokeBuilder:
                 f"{sample.time}; samples must come in time order"
             )
         repeated = self._last_time is not None and sample.time == self._last_time
+        if repeated and self._drawing:
+            raise InputError(
+                f"{self.hand} controller: time {sample.time} repeated within a stroke; stroke "
+                "samples must have strictly increasing times (as recordings require)"
+            )
         self._last_time = sample.time
         if self._held:
             if sample.trigger <= self.release:

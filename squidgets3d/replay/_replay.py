@@ -67,6 +67,11 @@ class ReplayResult:
             f"  edits: {s['edits']}, converged {s['converged']}, plausible {s['plausible']}"
             + (f"; {len(r['input_errors'])} bad events skipped" if r["input_errors"] else ""),
         ]
+        if r["recording"]["truncated"]:
+            lines.append(
+                f"  dropped a torn last line ({r['recording']['dropped_bytes']} bytes without a "
+                "newline: the recorder stopped mid-write)"
+            )
         for e in r["edits"]:
             if e["kind"] not in EDIT_KINDS and e["kind"] not in ("select", "nothing_selected"):
                 lines.append(f"  t={e['time']:.2f}s {e['kind']:<16} {e['subject'] or '-'}")
@@ -285,6 +290,7 @@ def replay(
                 "profile": rec.header.profile,
                 "events": len(rec.events),
                 "truncated": rec.truncated,
+                "dropped_bytes": rec.dropped_bytes,
                 "keyframe": keyframe if isinstance(keyframe, str) else None,
             },
             "options": {

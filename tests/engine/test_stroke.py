@@ -71,9 +71,19 @@ def test_time_backwards_is_an_error_and_keeps_state() -> None:
     run(builder, [sample(1.0, 0.0, 1.0), sample(1.1, 0.1, 1.0)])
     with pytest.raises(InputError, match="backwards"):
         builder.feed(sample(0.5, 0.2, 1.0))
-    (stroke,) = run(builder, [sample(1.1, 0.3, 1.0), sample(1.2, 0.4, 1.0), sample(1.3, 0.0, 0.0)])
-    # the repeated time 1.1 is ignored for drawing
+    with pytest.raises(InputError, match=r"time 1\.1 repeated within a stroke"):
+        builder.feed(sample(1.1, 0.3, 1.0))  # recordings refuse equal times too
+    (stroke,) = run(builder, [sample(1.2, 0.4, 1.0), sample(1.3, 0.0, 0.0)])
     np.testing.assert_allclose(stroke.points[:, 0], [0.0, 0.1, 0.4])
+
+
+def test_a_repeated_time_outside_a_stroke_is_ignored() -> None:
+    builder = StrokeBuilder("right")
+    (stroke,) = run(
+        builder,
+        [sample(1.0, 0.0, 0.0), sample(1.0, 0.0, 0.0), sample(1.1, 0.1, 1.0), sample(1.2, 0, 0)],
+    )
+    np.testing.assert_allclose(stroke.times, [1.1])
 
 
 def test_bad_configuration_and_wrong_hand() -> None:

@@ -164,3 +164,19 @@ def test_bundled_demo_recording_replays_identically(tmp_path: Path) -> None:
     edits = [e for e in a.report["edits"] if e["solve"] is not None]
     assert edits  # what is selected is the recording's own outcome test's business
     assert all(e["plausibility"]["plausible"] for e in edits)
+
+
+def test_cli_replay_of_a_torn_recording_says_how_many_bytes_were_dropped(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rec = write_small(tmp_path / "small.jsonl")
+    torn = b'{"t":99.0,"type":"contr'
+    rec.write_bytes(rec.read_bytes() + torn)  # what a crash mid-write leaves
+    out = tmp_path / "out"
+    assert main(["replay", str(rec), "--out", str(out), "--no-pictures"]) == 0
+    assert f"dropped a torn last line ({len(torn)} bytes" in capsys.readouterr().out
+    report = json.loads((out / "report.json").read_text())["recording"]
+    assert report["truncated"] is True and report["dropped_bytes"] == len(torn)
+    rec.write_bytes(rec.read_bytes() + b"\n")  # the same line, complete: damage, an error
+    assert main(["replay", str(rec), "--out", str(out), "--no-pictures"]) == 2
+    assert "the line is complete" in capsys.readouterr().err

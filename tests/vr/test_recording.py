@@ -554,7 +554,7 @@ def test_truncated_last_line_is_dropped_with_a_warning(
     path = write_file(tmp_path, HEADER_LINE, ACTION_LINE, CONTROLLER_LINE[:cut], end="")
     with caplog.at_level(logging.WARNING, logger="vr.recording"):
         rec = read_recording(path)
-    assert rec.truncated
+    assert rec.truncated and rec.dropped_bytes == cut
     assert [type(e) for e in rec.events] == [ActionEvent]
     (record,) = caplog.records
     assert record.getMessage().startswith(f"{path}:3: dropped a truncated last line ({cut} bytes")
@@ -580,7 +580,17 @@ def test_last_line_without_newline_but_complete_is_kept(
     path = write_file(tmp_path, HEADER_LINE, ACTION_LINE, CONTROLLER_LINE, end="")
     with caplog.at_level(logging.WARNING):
         rec = read_recording(path)
-    assert not rec.truncated and len(rec.events) == 2 and not caplog.records
+    assert not rec.truncated and rec.dropped_bytes == 0
+    assert len(rec.events) == 2 and not caplog.records
+
+
+@pytest.mark.parametrize("cut", [1, 10, len(CONTROLLER_LINE) - 1])
+def test_invalid_but_complete_last_line_is_an_error_naming_the_line(
+    tmp_path: Path, cut: int
+) -> None:
+    path = write_file(tmp_path, HEADER_LINE, ACTION_LINE, CONTROLLER_LINE[:cut])  # newline-ended
+    with pytest.raises(RecordingError, match=r"rec\.jsonl:3: .*the line is complete"):
+        read_recording(path)
 
 
 def test_bad_but_complete_json_on_the_last_line_is_an_error(tmp_path: Path) -> None:

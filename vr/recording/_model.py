@@ -211,17 +211,26 @@ class OrderCheck:
 class Recording:
     """A whole recording: its header and its events in file (= time) order.
 
-    `truncated` is True when the reader dropped a truncated last line (a crash mid-write).
+    `truncated` is True when the reader dropped a truncated last line (a crash mid-write);
+    `dropped_bytes` is that line's length in bytes (0 when nothing was dropped).
     """
 
     header: RecordingHeader
     events: tuple[InputEvent, ...]
     truncated: bool = False
+    dropped_bytes: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.header, RecordingHeader):
             raise RecordingError(
                 f"header: expected a RecordingHeader, got {type(self.header).__name__}"
+            )
+        if isinstance(self.dropped_bytes, bool) or not isinstance(self.dropped_bytes, int):
+            raise RecordingError(f"dropped_bytes: expected an int, got {self.dropped_bytes!r}")
+        if self.dropped_bytes < 0 or (self.dropped_bytes > 0) != bool(self.truncated):
+            raise RecordingError(
+                f"dropped_bytes: expected > 0 exactly when truncated, got {self.dropped_bytes} "
+                f"with truncated={self.truncated!r}"
             )
         events = tuple(self.events)
         order = OrderCheck()

@@ -25,7 +25,9 @@ class RecordingStream(Iterator[InputEvent]):
     constructors after every field was checked. The first bad line raises `RecordingError`
     naming the file, the line (1-based; the header is line 1), the field, what was received
     and what is valid. A last line without a newline that is not valid JSON is what a crash
-    mid-write leaves: it is dropped with a logged warning and `truncated` becomes True.
+    mid-write leaves (a torn write): it is dropped with a logged warning, `truncated` becomes
+    True and `dropped_bytes` says how many bytes it had. A complete line (one that ends with
+    a newline) that is not valid JSON is an error naming the line, even the last one.
     The file is closed when iteration ends or fails; `close` (or `with`) closes it early.
 
     Raises:
@@ -37,6 +39,7 @@ class RecordingStream(Iterator[InputEvent]):
     def __init__(self, path: str | os.PathLike[str]) -> None:
         self.path = Path(path)
         self.truncated = False
+        self.dropped_bytes = 0
         self._line = 0
         self._order = OrderCheck()
         try:
@@ -97,7 +100,11 @@ class RecordingStream(Iterator[InputEvent]):
             return parse_line(raw[:-1] if complete else raw)
         except Truncated as exc:
             if complete:
-                raise self._error(None, str(exc)) from None
+                raise self._error(
+                    None,
+                    f"{exc}; the line is complete (it ends with a newline), so this is damage, "
+                    "not a crash mid-write (only a last line without a newline is dropped)",
+                ) from None
             if self._line == 1:
                 raise self._error(
                     None, f"truncated header line ({exc}); no usable header"
@@ -112,6 +119,7 @@ class RecordingStream(Iterator[InputEvent]):
                 self._line - 1,
             )
             self.truncated = True
+            self.dropped_bytes = len(raw)
             return None
         except F.FieldError as exc:
             raise self._error(exc.field, exc.message) from None
@@ -162,4 +170,9 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
     """
     with RecordingStream(path) as stream:
         events = tuple(stream)
-        return Recording(header=stream.header, events=events, truncated=stream.truncated)
+        return Recording(
+            header=stream.header,
+            events=events,
+            truncated=stream.truncated,
+            dropped_bytes=stream.dropped_bytes,
+        )
