@@ -20,6 +20,7 @@ import numpy as np
 
 import scenes
 from constraints import ConstraintSet
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.curves import rig_curves
 from squidgets3d.rendering import COLOURS, Overlay, contact_sheet, render_image, save_png
 from squidgets3d.solve import plausibility, solve_curve_fit
@@ -57,7 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     for label, image in zip(labels, pictures, strict=True):
         save_png(image, args.out / f"{label.replace(' ', '_')}.png")
     save_png(contact_sheet(pictures, labels), args.out / "sheet.png")
-    (args.out / "reports.json").write_text(json.dumps(reports, indent=2, sort_keys=True) + "\n")
+    atomic_write_text(
+        args.out / "reports.json", json.dumps(reports, indent=2, sort_keys=True) + "\n"
+    )
     print(f"pictures and reports in {args.out}")
     return 0
 

@@ -21,6 +21,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
+from squidgets3d.atomic_write import atomic_write_text
+
 SCENE_DIR = Path(__file__).resolve().parents[1] / "scenes" / "axe_chopper"
 XML = SCENE_DIR / "axe_chopper.xml"
 OUT = SCENE_DIR / "axe_chopper_keyframes.xml"
@@ -288,11 +290,11 @@ def write_keyframes(model: mujoco.MjModel, keys: dict[str, np.ndarray]) -> None:
         ctext = " ".join(f"{v:.9g}" for v in ctrl)
         lines.append(f'    <key name="{name}" qpos="{qtext}"\n         ctrl="{ctext}"/>')
     lines += ["  </keyframe>", "</mujoco>", ""]
-    OUT.write_text("\n".join(lines))
+    atomic_write_text(OUT, "\n".join(lines))
 
 
 def main() -> None:
-    OUT.write_text("<mujoco><keyframe/></mujoco>\n")
+    atomic_write_text(OUT, "<mujoco><keyframe/></mujoco>\n")
     model = mujoco.MjModel.from_xml_path(str(XML))
     keys: dict[str, np.ndarray] = {}
     start = model.qpos0.copy()

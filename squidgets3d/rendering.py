@@ -7,6 +7,7 @@ geom. PNG writing and contact sheets use Pillow.
 
 from __future__ import annotations
 
+import io
 import itertools
 import logging
 import math
@@ -21,6 +22,7 @@ from PIL import Image, ImageDraw
 
 from scenes import Scene
 from scenes._gl_backend import ensure_headless_context, missing_backend_message
+from squidgets3d.atomic_write import atomic_write_bytes
 from squidgets3d.errors import InputError, SquidgetsError
 
 logger = logging.getLogger(__name__)
@@ -249,10 +251,13 @@ def render_image(
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:
-    """Write an (h, w, 3) uint8 image as PNG, creating the folder; returns the path."""
+    """Write an (h, w, 3) uint8 image as PNG, atomically (`atomic_write`: a crash leaves the
+    old file or the new one), creating the folder; returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(np.ascontiguousarray(image)).save(path, format="PNG")
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG")
+    atomic_write_bytes(path, buffer.getvalue())
     return path
 
 

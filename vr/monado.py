@@ -34,6 +34,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Literal
 
+from squidgets3d.atomic_write import atomic_write_text
 from vr.errors import MonadoNotFound, MonadoStartError
 
 logger = logging.getLogger(__name__)
@@ -210,7 +211,7 @@ def write_runtime_manifest(path: str | os.PathLike[str], install: MonadoInstall)
         "runtime": {"name": "Monado", "library_path": os.fspath(install.runtime_library)},
     }
     out = Path(path)
-    out.write_text(json.dumps(manifest, indent=2) + "\n")
+    atomic_write_text(out, json.dumps(manifest, indent=2) + "\n")
     return out
 
 
@@ -225,7 +226,7 @@ def write_monado_config(config_home: str | os.PathLike[str], port: int) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     config = {"active": "remote", "remote": {"version": 0, "port": port, "view_count": 2}}
     out = folder / "config_v0.json"
-    out.write_text(json.dumps(config, indent=2) + "\n")
+    atomic_write_text(out, json.dumps(config, indent=2) + "\n")
     return out
 
 

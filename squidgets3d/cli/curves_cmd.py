@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.cli._args import add_scene_arguments, image_size, scene_from_args, vector3
 from squidgets3d.curves import abstraction_curves, rig_curves
 from squidgets3d.rendering import (
@@ -99,6 +100,6 @@ def run(args: argparse.Namespace) -> int:
             ]
         }
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(payload, indent=1) + "\n")
+        atomic_write_text(args.json, json.dumps(payload, indent=1) + "\n")
         print(f"wrote {args.json} ({len(curves)} curves)")
     return 0

@@ -10,6 +10,7 @@ import threading
 from pathlib import Path
 
 import scenes
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.errors import InputError
 
 
@@ -150,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
     data = summary.to_json()
     if args.summary is not None:
         args.summary.parent.mkdir(parents=True, exist_ok=True)
-        args.summary.write_text(json.dumps(data, indent=1) + "\n")
+        atomic_write_text(args.summary, json.dumps(data, indent=1) + "\n")
     kinds: dict[str, int] = {}
     for record in summary.records:
         kinds[record.kind] = kinds.get(record.kind, 0) + 1

@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.bookmarks import Board, Chain, blend, with_values
 from squidgets3d.errors import InputError
 
@@ -158,9 +159,10 @@ def scene_with_keyframes_xml(scene: Scene, poses: Sequence[Pose], *, comment: st
 def write_scene_with_keyframes(
     scene: Scene, poses: Sequence[Pose], path: str | os.PathLike[str], *, comment: str = ""
 ) -> Path:
-    """Write `scene_with_keyframes_xml(scene, poses)` to `path` (UTF-8); returns the path."""
+    """Write `scene_with_keyframes_xml(scene, poses)` to `path` (UTF-8, atomically); returns
+    the path."""
     out = Path(path)
-    out.write_text(scene_with_keyframes_xml(scene, poses, comment=comment), encoding="utf-8")
+    atomic_write_text(out, scene_with_keyframes_xml(scene, poses, comment=comment))
     return out
 
 
@@ -173,7 +175,7 @@ def write_keyframe_files(
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     keys = out / f"{stem}_keyframes.xml"
-    keys.write_text(keyframes_xml(scene.model, poses, comment=comment), encoding="utf-8")
+    atomic_write_text(keys, keyframes_xml(scene.model, poses, comment=comment))
     return keys, write_scene_with_keyframes(
         scene, poses, out / f"{stem}_scene.xml", comment=comment
     )

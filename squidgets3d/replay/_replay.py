@@ -23,6 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 import scenes
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
@@ -332,15 +333,15 @@ def replay(
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
         text = json.dumps(report, indent=1, sort_keys=True, allow_nan=False) + "\n"
-        (folder / "report.json").write_text(text, encoding="utf-8")
-        (folder / "timings.json").write_text(
-            json.dumps(_finite(timings), indent=1, sort_keys=True) + "\n", encoding="utf-8"
+        atomic_write_text(folder / "report.json", text)
+        atomic_write_text(
+            folder / "timings.json", json.dumps(_finite(timings), indent=1, sort_keys=True) + "\n"
         )
-        (folder / "keyframes.xml").write_text(
+        atomic_write_text(
+            folder / "keyframes.xml",
             keyframes_xml(
                 scene.model, poses, comment=f"poses replayed from {file_name} on {scene.name}"
             ),
-            encoding="utf-8",
         )
         session.save(folder / "session.json")
         files = ["report.json", "timings.json", "keyframes.xml", "session.json", *files]
