@@ -148,15 +148,22 @@ def run(args: argparse.Namespace) -> int:
     stroke = load_stroke(args.stroke)
     names, curves, closed = load_curves(args.curves)
     weights = MatchWeights.preset(args.preset, args.device)
-    matches = match_curves(
-        stroke,
-        curves,
-        closed=closed,
-        weights=weights,
-        eye=args.eye,
-        top_k=args.top_k,
-        max_energy=math.inf if args.all else None,
-    )
+    try:
+        matches = match_curves(
+            stroke,
+            curves,
+            closed=closed,
+            weights=weights,
+            eye=args.eye,
+            top_k=args.top_k,
+            max_energy=math.inf if args.all else None,
+        )
+    except MatchInputError as exc:  # e.g. a zero-length curve: name the file it came from
+        files = {"stroke": args.stroke, "curves": args.curves}
+        where = next((f for key, f in files.items() if str(exc).startswith(key)), None)
+        if where is None:  # an option (--eye)
+            raise
+        raise MatchInputError(f"{where}: {exc}") from None
     out = {
         "matches": [
             {
