@@ -169,8 +169,8 @@ def main() -> int:
             counts["(worker)"]["segfault" if child.returncode < 0 else "uncaught"] += 1
             details.append(f"input {current}: worker died with status {child.returncode}")
             next_input = current + 1
-        elif child.returncode != 0 and next_input < args.examples:
-            print(f"worker failed before reading anything (status {child.returncode})")
+        elif child.returncode != 0:  # failed between inputs: a bug of this script
+            print(f"worker failed outside any input (status {child.returncode}), at {next_input}")
             return 1
     elapsed = time.perf_counter() - started
 

@@ -16,6 +16,7 @@ reader and says what came out:
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -90,22 +91,23 @@ def _get(value: Any, path: tuple[Any, ...]) -> Any:
 
 
 def _junk(rng: random.Random, near: Any) -> Any:
+    """A fresh junk value (never one of `JUNK`'s objects itself: mutations change it)."""
     if rng.random() < 0.15 and isinstance(near, list) and near:  # the same shape, one bad item
-        items = list(near)
-        items[rng.randrange(len(items))] = rng.choice(JUNK)
+        items = copy.deepcopy(near)
+        items[rng.randrange(len(items))] = copy.deepcopy(rng.choice(JUNK))
         return items
     if rng.random() < 0.1:
         depth = rng.randrange(1, 40)
-        nested: Any = rng.choice(JUNK)
+        nested: Any = copy.deepcopy(rng.choice(JUNK))
         for _ in range(depth):
             nested = [nested] if rng.random() < 0.5 else {"k": nested}
         return nested
-    return rng.choice(JUNK)
+    return copy.deepcopy(rng.choice(JUNK))
 
 
 def mutate_value(value: Any, rng: random.Random) -> Any:
     """`value` (parsed JSON, not changed) with one to three structural mutations."""
-    value = json.loads(json.dumps(value))
+    value = copy.deepcopy(value)
     for _ in range(rng.randint(1, 3)):
         paths = _paths(value)
         path = rng.choice(paths)
@@ -122,7 +124,7 @@ def mutate_value(value: Any, rng: random.Random) -> Any:
         elif action < 0.75 and isinstance(parent, list):
             del parent[path[-1]]
         elif action < 0.85 and isinstance(parent, list):
-            parent.insert(path[-1], json.loads(json.dumps(node)))
+            parent.insert(path[-1], copy.deepcopy(node))
         elif isinstance(node, dict):
             keys = list(node) or ["x"]
             near = rng.choice(keys)

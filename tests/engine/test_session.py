@@ -378,3 +378,14 @@ def test_a_derived_scene_without_rig_curves_selects_its_abstraction_curves() -> 
     assert record.solve is not None and record.solve.fit_error < 0.6 * 0.02
     with pytest.raises(InputError, match="need at least one"):
         Session(scene, abstraction=False)  # nothing would ever be selectable
+
+
+def test_feed_refuses_a_repeated_time_within_a_stroke_as_recordings_do() -> None:
+    session = new_session(abstraction=False)
+    _, target = handle_points()
+    events = stroke_events(dense(target), 1.0)
+    session.feed_all(events[:5])
+    with pytest.raises(InputError, match="repeated within a stroke"):
+        session.feed(events[4])  # the same time again: a recording could not hold it
+    records = session.feed_all(events[5:])  # the session went on unchanged
+    assert [(r.kind, r.curve) for r in records] == [("one_stroke", "rig:axe_handle")]
