@@ -5,7 +5,9 @@ Difficulties (as in the paper's study: spatial and shape difficulty, plus partia
 - spatial: also 4 different-but-similar curves 3-7 cm from the target (same kind of shape,
   parameters changed by 25-50 %, turned a little);
 - shape: also 4 near-duplicates of the target (parameters within 8 %), 15-45 cm away;
-- partial: like spatial and shape together, and the stroke covers only 30-50 % of the target.
+- partial: like spatial and shape together, and the stroke covers only 30-50 % of the target;
+- edit: like spatial, and the stroke is drawn where the target should go, as a one-stroke
+  edit is: moved 6-25 cm and turned up to 20 degrees from the target, covering 60-100 % of it.
 The stroke covers a random 30-100 % of the target (30-50 % for partial), is displaced (1 cm
 per lateral axis; depth error comes from the noise model), turned (by the real lines' RMS turn
 from their guide, about 5 degrees) and carries the calibrated noise. The eye is 0.7 m from the
@@ -23,8 +25,8 @@ from scipy.spatial.transform import Rotation
 
 from squidgets3d.polyline import arc_length_params, points_at_arc_length, resample_by_count
 
-Difficulty = Literal["easy", "spatial", "shape", "partial"]
-DIFFICULTIES: tuple[Difficulty, ...] = ("easy", "spatial", "shape", "partial")
+Difficulty = Literal["easy", "spatial", "shape", "partial", "edit"]
+DIFFICULTIES: tuple[Difficulty, ...] = ("easy", "spatial", "shape", "partial", "edit")
 KINDS = ("arc", "helix", "corners", "loop", "wave", "line")
 CURVE_POINTS = 200
 
@@ -158,7 +160,7 @@ def make_trial(
     rotation = Rotation.random(random_state=rng)
     centre = np.zeros(3)
     add(kind, params, rotation, centre)
-    if difficulty in ("spatial", "partial"):
+    if difficulty in ("spatial", "partial", "edit"):
         for _ in range(4):
             offset = rng.normal(size=3)
             offset *= rng.uniform(0.03, 0.07) / np.linalg.norm(offset)
@@ -187,7 +189,8 @@ def make_trial(
     target, is_closed = curves[0], closed[0]
     poly = np.vstack([target, target[:1]]) if is_closed else target
     params_t = arc_length_params(poly)
-    share = rng.uniform(0.3, 0.5) if difficulty == "partial" else rng.uniform(0.3, 1.0)
+    share = {"partial": (0.3, 0.5), "edit": (0.6, 1.0)}.get(difficulty, (0.3, 1.0))
+    share = rng.uniform(*share)
     start = rng.uniform(0.0, 1.0) if is_closed else rng.uniform(0.0, 1.0 - share)
     s = (start + np.linspace(0.0, share, 300)) * params_t[-1]
     path = points_at_arc_length(poly, np.mod(s, params_t[-1]) if is_closed else s, params=params_t)
@@ -200,6 +203,14 @@ def make_trial(
     lateral = rng.normal(0.0, 0.01, 3)
     lateral -= view * (lateral @ view)
     path = turn.apply(path - middle) + middle + lateral  # depth error: in the noise model
+    if difficulty == "edit":  # where the curve should go: moved and turned like a real edit
+        move = rng.normal(size=3)
+        move *= rng.uniform(0.06, 0.25) / np.linalg.norm(move)
+        axis = rng.normal(size=3)
+        edit_turn = Rotation.from_rotvec(
+            np.radians(rng.uniform(0.0, 20.0)) * axis / np.linalg.norm(axis)
+        )
+        path = edit_turn.apply(path - middle) + middle + move
     stroke = draw_stroke(model, path, view, rng)
     # Shuffle so the target's index tells nothing.
     order = rng.permutation(len(curves))
