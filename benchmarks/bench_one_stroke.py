@@ -42,8 +42,8 @@ from one_stroke.run import Outcome, run_session
 from one_stroke.trials import SIZE_BANDS, EditTrial, make_trial, plausible_eye
 
 import scenes
-from squidgets3d import Session, SquidgetCurve, abstraction_curves, rig_curves
-from squidgets3d.engine import default_eye, rig_body_attributes
+from squidgets3d import Session, SquidgetCurve, visible_curves
+from squidgets3d.engine import default_eye
 from squidgets3d.matching import warm_up
 
 METHODS = ("session", "nearest", "oracle")
@@ -64,14 +64,6 @@ def load(name: str) -> tuple[scenes.Scene, np.ndarray]:
         scene = scenes.load("axe_chopper")
         scene.reset(name)
     return scene, scene.data.qpos.copy()
-
-
-def visible_curves(scene: scenes.Scene, eye: np.ndarray) -> list[SquidgetCurve]:
-    """What the session would show from `eye`: abstraction curves, then rig curves."""
-    return [
-        *abstraction_curves(scene, eye, attributes=rig_body_attributes(scene)),
-        *rig_curves(scene),
-    ]
 
 
 def run_scene(name: str, trials_per_band: int, seed: int, noise) -> list[dict]:

@@ -13,9 +13,11 @@ from squidgets3d.curves import rig_curves as rig_curves
 from squidgets3d.engine import EditRecord as EditRecord
 from squidgets3d.engine import Feedback as Feedback
 from squidgets3d.engine import History as History
+from squidgets3d.engine import SelectionReport as SelectionReport
 from squidgets3d.engine import Session as Session
 from squidgets3d.engine import Stroke as Stroke
 from squidgets3d.engine import StrokeBuilder as StrokeBuilder
+from squidgets3d.engine import visible_curves as visible_curves
 from squidgets3d.matching import CurveMatch as CurveMatch
 from squidgets3d.matching import MatchWeights as MatchWeights
 from squidgets3d.matching import match_curves as match_curves

@@ -11,7 +11,7 @@ PUBLIC = {
         "CurveMatch", "MatchWeights", "match_curves", "SquidgetCurve", "CurveSet",
         "abstraction_curves", "rig_curves", "Session", "EditRecord", "Feedback", "History",
         "Stroke", "StrokeBuilder", "solve_curve_fit", "SolveResult", "DragSolver",
-        "plausibility", "PlausibilityReport",
+        "plausibility", "PlausibilityReport", "SelectionReport", "visible_curves",
     ],
     "scenes": ["available", "load", "load_mjcf", "Scene", "SquidgetDefinition", "SceneError"],
     "vr": ["read_recording", "iter_recording", "RecordingWriter"],

@@ -20,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from scenes import Scene
-from squidgets3d.curves._attributes import body_attribute_sets, dofs_and_names
+from squidgets3d.curves._attributes import attribute_names, body_attribute_sets, dofs_and_names
 from squidgets3d.curves._features import (
     concatenate,
     edge_features,
@@ -239,6 +239,7 @@ def _named_curves(
                     dofs=dofs,
                     joint_names=names,
                     closed=closed,
+                    attributes=attribute_names(scene, names),
                 )
             )
     return tuple(out)

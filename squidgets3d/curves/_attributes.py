@@ -102,3 +102,17 @@ def dofs_and_names(
         dofs.extend(range(adr, adr + width))
         names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint{j}")
     return np.array(sorted(dofs), dtype=np.intp), tuple(names)
+
+
+def attribute_names(scene: Scene, joint_names: Sequence[str]) -> tuple[str, ...]:
+    """The scene's names for a set of joints: each attribute group all of whose joints are
+    in the set (in the definition's order), then the joints no such group covers."""
+    wanted = set(joint_names)
+    out: list[str] = []
+    covered: set[str] = set()
+    for group in scene.definition.attribute_groups.values():
+        if group.joints and set(group.joints) <= wanted:
+            out.append(group.name)
+            covered |= set(group.joints)
+    out.extend(name for name in joint_names if name not in covered)
+    return tuple(out)

@@ -20,7 +20,9 @@ class SquidgetCurve:
 
     Its world shape is a function of the joint values (forward kinematics): the paper's
     render function C = f(A). `dofs` is the attribute set A: the dof (qvel) indices a
-    manipulation of this curve may change, `joint_names` the joints they belong to.
+    manipulation of this curve may change, `joint_names` the joints they belong to, and
+    `attributes` the same set by the scene's names: its attribute groups the joints cover
+    whole, then any other joint by name (empty where no scene names it: bookmark curves).
     """
 
     name: str
@@ -30,6 +32,7 @@ class SquidgetCurve:
     dofs: np.ndarray  # (a,) int, sorted, unique
     joint_names: tuple[str, ...]
     closed: bool = False
+    attributes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.kind not in CURVE_KINDS:
@@ -64,6 +67,7 @@ class SquidgetCurve:
         object.__setattr__(self, "local_points", frozen[1])
         object.__setattr__(self, "dofs", frozen[2])
         object.__setattr__(self, "joint_names", tuple(self.joint_names))
+        object.__setattr__(self, "attributes", tuple(self.attributes))
 
     def __len__(self) -> int:
         return int(self.bodies.shape[0])

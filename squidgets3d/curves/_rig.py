@@ -36,6 +36,7 @@ def rig_curves(scene: Scene) -> tuple[SquidgetCurve, ...]:
                 dofs=dofs,
                 joint_names=names,
                 closed=spec.closed,
+                attributes=tuple(spec.attributes),
             )
         )
     return tuple(curves)

@@ -55,6 +55,7 @@ class SelectionReport:
     """How a one-stroke edit chose its curve (analysis by synthesis, docs/engine.md).
 
     curve: the picked curve; joints: its attribute set (the joints the edit may change);
+    attributes: the same set by the scene's names (`SquidgetCurve.attributes`: groups);
     hypothesis: the correspondence used ("matched", "forward", "reverse"); score: [m] the
     solved curve's distance to the stroke (lower is better); coverage: share of the curve
     the correspondence claims; vertices (v,) and targets (v, 3) [m]: what the solve moved
@@ -63,6 +64,7 @@ class SelectionReport:
 
     curve: str
     joints: tuple[str, ...]
+    attributes: tuple[str, ...]
     hypothesis: str
     score: float
     coverage: float
@@ -125,6 +127,7 @@ def _selection_key(s: SelectionReport | None) -> object:
     return (
         s.curve,
         s.joints,
+        s.attributes,
         s.hypothesis,
         s.score,
         s.coverage,

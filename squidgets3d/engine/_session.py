@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
+import numpy.typing as npt
 
 from scenes import Scene
 from squidgets3d.bookmarks import (
@@ -156,6 +157,18 @@ def rig_body_attributes(scene: Scene) -> dict[str, list[str]]:
             names = out.setdefault(bodies.pop(), [])
             names.extend(a for a in spec.attributes if a not in names)
     return out
+
+
+def visible_curves(scene: Scene, eye: npt.ArrayLike | None = None) -> list[SquidgetCurve]:
+    """The curves a viewer at `eye` (3,) [m] (default: `default_eye(scene)`) can select at
+    the scene's current pose, as a Session shows them: the abstraction curves seen from
+    the eye (outlines on a body carrying a whole rig curve move like that rig curve), then
+    the scene's rig curves. Needs `mj_kinematics` to have run on `scene.data`."""
+    at = default_eye(scene) if eye is None else np.asarray(eye, dtype=float)
+    return [
+        *abstraction_curves(scene, at, attributes=rig_body_attributes(scene)),
+        *rig_curves(scene),
+    ]
 
 
 def default_eye(scene: Scene) -> np.ndarray:
@@ -329,7 +342,7 @@ class Session(BookmarkSteps, DragSteps):
         new = [
             *abstraction_curves(self.scene, eye, attributes=self._attribute_overrides),
             *self._rig,
-        ]
+        ]  # visible_curves(scene, eye), with the rig curves made once
         self._replace_curves(new)
         self.curve_eye = np.array(eye)
         self.curve_updates += 1
@@ -642,6 +655,7 @@ class Session(BookmarkSteps, DragSteps):
         return SelectionReport(
             curve=curve.name,
             joints=curve.joint_names,
+            attributes=curve.attributes,
             hypothesis=best.label,
             score=best.score,
             coverage=best.match.coverage,

@@ -15,7 +15,13 @@ import numpy as np
 import pytest
 
 import scenes
-from squidgets3d.engine import DEFAULT_BUTTON_ACTIONS, EditRecord, History, Session
+from squidgets3d.engine import (
+    DEFAULT_BUTTON_ACTIONS,
+    EditRecord,
+    History,
+    Session,
+    visible_curves,
+)
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
 from squidgets3d.solve import solve_curve_fit
@@ -104,6 +110,7 @@ def test_one_stroke_selects_and_fits() -> None:
     sel = record.selection
     assert sel is not None and sel.curve == "rig:axe_handle"
     assert sel.score < 2 * MM and set(sel.joints) >= {"right_elbow", "left_elbow"}
+    assert sel.attributes == ("right_arm", "left_arm", "spine", "axe")
     assert sel.targets.shape == (sel.vertices.size, 3) and 0.0 < sel.coverage <= 1.0
     names = [name for name, _ in sel.alternatives]
     assert names == [name for name, _ in record.alternates][: len(names)]
@@ -398,3 +405,19 @@ def test_feed_refuses_a_repeated_time_within_a_stroke_as_recordings_do() -> None
         session.feed(events[4])  # the same time again: a recording could not hold it
     records = session.feed_all(events[5:])  # the session went on unchanged
     assert [(r.kind, r.curve) for r in records] == [("one_stroke", "rig:axe_handle")]
+
+
+def test_visible_curves_are_what_the_session_selects_from() -> None:
+    session = new_session()
+    session.feed_all(stroke_events(dense(handle_points()[1]), 0.1))
+    scene = scenes.load("axe_chopper")
+    shown = visible_curves(scene, EYE)
+    assert [c.name for c in shown] == [c.name for c in session.curves]
+    by_name = {c.name: c for c in shown}
+    # the scene's names for each attribute set: authored on rig curves, derived on outlines
+    assert by_name["rig:right_arm"].attributes == ("right_arm",)
+    assert by_name["rig:axe_handle"].attributes == ("right_arm", "left_arm", "spine", "axe")
+    hand = next(c for c in shown if c.name.startswith("silhouette:right_hand:"))
+    assert hand.attributes == ("right_arm",)
+    axe = next(c for c in shown if c.name.startswith("silhouette:axe:"))
+    assert set(axe.attributes) == {"spine", "right_arm", "left_arm", "axe"}
