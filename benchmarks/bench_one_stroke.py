@@ -44,6 +44,7 @@ from one_stroke.trials import SIZE_BANDS, EditTrial, make_trial, plausible_eye
 import scenes
 from squidgets3d import Session, SquidgetCurve, visible_curves
 from squidgets3d.engine import default_eye
+from squidgets3d.engine._session import SYNTHESIS_CANDIDATES, TRIAL_ITERS
 from squidgets3d.matching import warm_up
 
 METHODS = ("session", "nearest", "oracle")
@@ -64,6 +65,16 @@ def load(name: str) -> tuple[scenes.Scene, np.ndarray]:
         scene = scenes.load("axe_chopper")
         scene.reset(name)
     return scene, scene.data.qpos.copy()
+
+
+def _session(scene: scenes.Scene, trial: EditTrial, **kw) -> Session:
+    session = Session(scene, eye=trial.eye, **kw)
+    session.synthesis_candidates = SETTINGS["candidates"]
+    session.trial_iters = SETTINGS["trial_iters"]
+    return session
+
+
+SETTINGS = {"candidates": SYNTHESIS_CANDIDATES, "trial_iters": TRIAL_ITERS}
 
 
 def run_scene(name: str, trials_per_band: int, seed: int, noise) -> list[dict]:
@@ -96,9 +107,9 @@ def run_scene(name: str, trials_per_band: int, seed: int, noise) -> list[dict]:
                 )[0]
             ]
             makers = {
-                "session": lambda s, t: Session(s, eye=t.eye),
-                "nearest": lambda s, t, c=near: Session(s, eye=t.eye, curves=[c]),
-                "oracle": lambda s, t, c=intended: Session(s, eye=t.eye, curves=[c]),
+                "session": _session,
+                "nearest": lambda s, t, c=near: _session(s, t, curves=[c]),
+                "oracle": lambda s, t, c=intended: _session(s, t, curves=[c]),
             }
             outcomes = {
                 m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS
@@ -175,7 +186,10 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scenes", default="stance,raise,strike,humanoid")
     ap.add_argument("--out", type=Path, default=Path("out/bench_one_stroke"))
+    ap.add_argument("--candidates", type=int, default=SYNTHESIS_CANDIDATES)
+    ap.add_argument("--trial-iters", type=int, default=TRIAL_ITERS)
     args = ap.parse_args()
+    SETTINGS.update(candidates=args.candidates, trial_iters=args.trial_iters)
     warm_up()
     noise = calibrate()
     print(f"noise (CHI 2017 mid-air strokes): {noise.describe()}")

@@ -229,6 +229,9 @@ def nothing_selected(ctx: Context) -> str:
 
 
 def next_candidate(ctx: Context) -> str:
+    # With both feet planted neither leg can move (a stroke asking it is refused, naming
+    # planted_feet): they are let go first.
+    ctx.take.action("toggle_constraint", "planted_feet")
     ctx.take.walk(DRAW_EYE, LOOK_AT)
     left, right = ctx.rig("left_leg"), ctx.rig("right_leg")
     # Meant for the right leg, drawn closer to the left one: the left leg is picked first.
@@ -237,10 +240,14 @@ def next_candidate(ctx: Context) -> str:
     ctx.take.wait(0.5)
     ctx.take.press("a")
     ctx.take.wait(0.4)
-    ctx.expect.update(kinds=["one_stroke", "correction"], curves=["rig:left_leg", "rig:right_leg"])
+    ctx.expect.update(
+        kinds=["constraint", "one_stroke", "correction"],
+        curves=[None, "rig:left_leg", "rig:right_leg"],
+    )
     return (
-        "A stroke meant for the right leg drawn closer to the left one: the left leg is "
-        "picked; pressing 'a' (next candidate) re-applies the stroke to the right leg."
+        "Planted feet switched off, then a stroke meant for the right leg drawn closer to the "
+        "left one: the left leg is picked; pressing 'a' (next candidate) re-applies the "
+        "stroke to the right leg."
     )
 
 

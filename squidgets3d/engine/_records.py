@@ -59,7 +59,9 @@ class SelectionReport:
     hypothesis: the correspondence used ("matched", "forward", "reverse"); score: [m] the
     solved curve's distance to the stroke (lower is better); coverage: share of the curve
     the correspondence claims; vertices (v,) and targets (v, 3) [m]: what the solve moved
-    where; alternatives: the next-best distinct edits, (curve name, score [m]), best first.
+    where; alternatives: the next-best distinct edits, (curve name, score [m]), best first;
+    blocked_by: on a stroke that selected nothing, the enabled constraints without which
+    the nearest edit (this one) would have reached the stroke (e.g. "planted_feet").
     """
 
     curve: str
@@ -71,6 +73,7 @@ class SelectionReport:
     vertices: np.ndarray = field(repr=False)
     targets: np.ndarray = field(repr=False)
     alternatives: tuple[tuple[str, float], ...] = ()
+    blocked_by: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,6 +135,7 @@ def _selection_key(s: SelectionReport | None) -> object:
         s.score,
         s.coverage,
         s.alternatives,
+        s.blocked_by,
         s.vertices.tolist(),
         s.targets.tolist(),
     )

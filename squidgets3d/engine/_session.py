@@ -80,14 +80,16 @@ EYE_MOVE_THRESHOLD = 0.10
 # Matches considered when picking the selection and its alternates (see Session._distinct).
 ALTERNATE_POOL = 12
 # Best matches whose edits a one-stroke stroke solves before choosing (analysis by synthesis).
-SYNTHESIS_CANDIDATES = 8
+# bench_one_stroke (128 trials): 5 candidates at 3 trial iterations pick as well as 8 at 4
+# (exact 80 %, fit 61-62 %) in 0.7 times the time; 4 at 2 lose 3-5 points.
+SYNTHESIS_CANDIDATES = 5
 # Curves of the same bodies that the stroke traces at the best trial's pose, solved too.
 RETRACE = 2
 # The best trial edits solved to convergence before the choice.
 FINALISTS = 2
 # Iterations of the trial solves that rank candidate edits (most solves converge in 2-8;
 # the winner is then solved to convergence).
-TRIAL_ITERS = 4
+TRIAL_ITERS = 3
 # Two edits whose poses differ by less than this [rad or m per joint value] are the same
 # edit: the second is no alternative to the first.
 SAME_EDIT = 1e-3
@@ -103,6 +105,12 @@ class _Synthesis:
     targets: np.ndarray
     outcome: EditOutcome
     score: float
+
+
+def _likeliest(trials: list[_Synthesis]) -> _Synthesis:
+    """The best-scored hypothesis of the curve the stroke resembles most (match energy)."""
+    meant = min(trials, key=lambda t: (t.match.energy, t.match.index)).match.index
+    return min((t for t in trials if t.match.index == meant), key=_rank)
 
 
 def _rank(t: _Synthesis) -> tuple[float, int]:
@@ -274,6 +282,7 @@ class Session(BookmarkSteps, DragSteps):
         self.eye_threshold = float(eye_threshold)
         self.hold_seconds = float(hold_seconds)
         self.synthesis_candidates = SYNTHESIS_CANDIDATES
+        self.trial_iters = TRIAL_ITERS
         self._scratch = mujoco.MjData(self.model)  # forward kinematics of trial poses
         self.history = History()
         self.records: list[EditRecord] = []
@@ -621,8 +630,16 @@ class Session(BookmarkSteps, DragSteps):
                 trials[0] = refined
         if not trials or not reaches(trials[0].score, points):
             self._selection, self._nothing = None, True
+            report = self._blocked_report(_likeliest(trials), points, before) if trials else None
             return self._record(
-                stroke.times[-1], "nothing_selected", stroke, None, before, before, None
+                stroke.times[-1],
+                "nothing_selected",
+                stroke,
+                None,
+                before,
+                before,
+                None,
+                selection=report,
             )
         best = trials[0]
         alternates = _distinct_edits(trials, self._dofs, self.n_alternates)
@@ -649,6 +666,28 @@ class Session(BookmarkSteps, DragSteps):
             len(best.vertices),
             selection=self._selection_report(best, alternates),
         )
+
+    def _blocked_report(
+        self, best: _Synthesis, points: np.ndarray, before: np.ndarray
+    ) -> SelectionReport:
+        """Why the nearest edit did not reach the stroke: the enabled constraints without
+        which its curve would (each tried alone, solved to convergence)."""
+        blocked = []
+        enabled = [n for n in self._constraint_names if n not in self.disabled_constraints]
+        for name in enabled:
+            trial = self._solved(
+                best.label,
+                best.match,
+                best.vertices,
+                best.targets,
+                points,
+                before,
+                None,
+                disabled=self.disabled_constraints | {name},
+            )
+            if reaches(trial.score, points):
+                blocked.append(name)
+        return replace(self._selection_report(best, []), blocked_by=tuple(blocked))
 
     def _selection_report(self, best: _Synthesis, alternates: list[_Synthesis]) -> SelectionReport:
         curve = self.curves[best.match.index]
@@ -702,14 +741,14 @@ class Session(BookmarkSteps, DragSteps):
         self, m: CurveMatch, points: np.ndarray, before: np.ndarray
     ) -> list[_Synthesis]:
         """Each correspondence hypothesis of match `m`, trial-solved from pose `before`
-        (at most TRIAL_ITERS iterations), scored."""
+        (at most `trial_iters` iterations), scored."""
         curve = self.curves[m.index]
         world = curve.world_points(self.data)
         out = []
         for h in correspondence_hypotheses(m, world, curve.closed, points):
             vertices, targets = hypothesis_targets(h, world, curve.closed)
             out.append(
-                self._solved(h.label, h.match, vertices, targets, points, before, TRIAL_ITERS)
+                self._solved(h.label, h.match, vertices, targets, points, before, self.trial_iters)
             )
         return out
 
@@ -741,6 +780,8 @@ class Session(BookmarkSteps, DragSteps):
         points: np.ndarray,
         before: np.ndarray,
         max_iters: int | None,
+        *,
+        disabled: frozenset[str] | None = None,
     ) -> _Synthesis:
         curve = self.curves[m.index]
         outcome = self.editor.edit(
@@ -749,7 +790,7 @@ class Session(BookmarkSteps, DragSteps):
             curve,
             vertices,
             targets,
-            disabled_constraints=self.disabled_constraints,
+            disabled_constraints=self.disabled_constraints if disabled is None else disabled,
             max_iters=max_iters,
         )
         self._scratch.qpos[:] = outcome.qpos

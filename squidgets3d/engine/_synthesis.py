@@ -52,8 +52,9 @@ FULL_COVERAGE = 0.9
 ENERGY_SPREAD = 3.0
 # A stroke is reached when the best solved curve lies, on average, within this share of
 # the stroke's length of it (and never needs to be closer than REACH_FLOOR [m]): mid-air
-# strokes of a curve that was reached lie about 1-2 cm off it (depth offset, size error).
-REACH_SHARE = 0.25
+# strokes of a curve that was reached lie about 1-2 cm off it (depth offset, size error);
+# in bench_one_stroke every edit that landed within 20 mm of the pose meant scored <= 26 mm.
+REACH_SHARE = 0.10
 REACH_FLOOR = 0.03
 
 

@@ -25,7 +25,7 @@ from tqdm import tqdm
 import scenes
 from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.curves import SquidgetCurve
-from squidgets3d.engine import EditRecord, Session
+from squidgets3d.engine import EditRecord, SelectionReport, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import WORKFLOWS, ControllerSample
 from squidgets3d.replay._keyframes import keyframes_xml, write_keyframe_files
@@ -87,6 +87,13 @@ class ReplayResult:
                 lines.append(
                     f"  t={e['time']:.2f}s {e['kind']:<16} {e['curve'] or '-'}{energy}{fit}"
                 )
+                sel = e.get("selection")
+                if e["kind"] == "nothing_selected" and sel and sel["blocked_by"]:
+                    held = ", ".join(sel["blocked_by"])
+                    lines.append(
+                        f"    the nearest edit ({sel['curve']}) is held by {held}: "
+                        f"switch {'it' if len(sel['blocked_by']) == 1 else 'one'} off to move it"
+                    )
         if self.out is not None:
             lines.append(f"report: {self.out / 'report.json'}")
             pics = [f for f in self.files if f.endswith(".png")]
@@ -153,6 +160,20 @@ def _edit_entry(index: int, record: EditRecord, curve: SquidgetCurve | None) -> 
         },
         "plausibility": record.plausibility.to_dict() if record.plausibility else None,
         "moved": not np.array_equal(record.qpos_before, record.qpos_after),
+        "selection": None if record.selection is None else _selection_entry(record.selection),
+    }
+
+
+def _selection_entry(sel: SelectionReport) -> dict[str, Any]:
+    """How a one-stroke edit chose its curve (or, selecting nothing, what held it back)."""
+    return {
+        "curve": sel.curve,
+        "attributes": list(sel.attributes),
+        "hypothesis": sel.hypothesis,
+        "score": sel.score,
+        "coverage": sel.coverage,
+        "alternatives": [{"curve": n, "score": v} for n, v in sel.alternatives],
+        "blocked_by": list(sel.blocked_by),
     }
 
 

@@ -421,3 +421,18 @@ def test_visible_curves_are_what_the_session_selects_from() -> None:
     assert hand.attributes == ("right_arm",)
     axe = next(c for c in shown if c.name.startswith("silhouette:axe:"))
     assert set(axe.attributes) == {"spine", "right_arm", "left_arm", "axe"}
+
+
+def test_a_stroke_the_constraints_forbid_says_which_holds_it() -> None:
+    """A foot's outline drawn 12 cm away with both feet planted: nothing is edited (no other
+    curve is bent onto the stroke), and the record names the constraint that holds it."""
+    session = new_session()
+    shown = {c.name: c for c in visible_curves(session.scene, EYE)}
+    foot = shown["crease:right_foot:0"].world_points(session.data)
+    (record,) = session.feed_all(stroke_events(dense(foot + np.array([0.0, 0.10, 0.06])), 0.1))
+    assert record.kind == "nothing_selected" and record.curve is None
+    assert np.array_equal(record.qpos_after, record.qpos_before)
+    sel = record.selection
+    assert sel is not None and "right_foot" in sel.curve
+    assert sel.blocked_by == ("planted_feet",)
+    assert session.feedback.nothing_selected

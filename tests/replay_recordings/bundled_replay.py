@@ -130,14 +130,15 @@ def check_selection(rep: Replay) -> None:
     assert curves == list(rep.expect["curves"]), (kinds, curves)
 
 
-def check_plausible(rep: Replay, *, grips: float = 1e-3, feet: float = 1e-3) -> None:
-    """Grips hold within `grips` [m], the feet are where they started within `feet` [m]."""
+def check_plausible(rep: Replay, *, grips: float = 1e-3, feet: float | None = 1e-3) -> None:
+    """Grips hold within `grips` [m], the feet are where they started within `feet` [m]
+    (None: not checked, for a take that lets the feet go)."""
     start = start_scene(rep.recording).qpos
     for body_site in ("left_grip", "right_grip"):
         handle = "axe_grip_low" if body_site == "left_grip" else "axe_grip_high"
         drift = np.linalg.norm(rep.site(body_site) - rep.site(handle))
         assert drift < grips, f"{body_site} is {drift * 1e3:.2f} mm off the handle"
-    for toe in ("left_toe", "right_toe", "left_heel", "right_heel"):
+    for toe in ("left_toe", "right_toe", "left_heel", "right_heel") if feet is not None else ():
         slip = np.linalg.norm(rep.site(toe) - rep.site(toe, start))
         assert slip < feet, f"{toe} moved {slip * 1e3:.2f} mm"
 

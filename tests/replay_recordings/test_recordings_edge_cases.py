@@ -17,14 +17,16 @@ def test_far_stroke_selects_nothing_and_keeps_the_pose() -> None:
 
 def test_next_candidate_corrects_the_wrong_pick() -> None:
     rep = replay("next_candidate")
-    check_selection(rep)  # rig:left_leg first, then the correction to rig:right_leg
-    wrong, corrected = rep.edits
+    check_selection(rep)  # feet let go, rig:left_leg first, then the correction to rig:right_leg
+    toggle, wrong, corrected = rep.edits
+    assert toggle.subject == "planted_feet" and wrong.selection is not None
     assert any(name == "rig:right_leg" for name, _ in wrong.alternates)
     # the correction starts from the pose before the wrong edit (that edit is undone)
     assert np.array_equal(corrected.qpos_before, wrong.qpos_before)
     assert corrected.stroke == wrong.stroke
     rep.require_constrained_solve()
-    check_plausible(rep)
+    check_plausible(rep, feet=None)  # the take lets the feet go; the grips still hold
+    assert rep.session.disabled_constraints >= {"planted_feet"}
 
 
 def test_tracking_lost_ends_the_stroke_cleanly() -> None:
