@@ -2,7 +2,8 @@
 
 import scenes
 scene = scenes.load("axe_chopper")      # registered scene, reset to its default keyframe
-other = scenes.load_mjcf("humanoid.xml")  # any MJCF; groups derived from its tree
+other = scenes.load_mjcf("humanoid.xml")  # any MJCF (file, MjModel, MjSpec); derived definition
+print(scenes.describe_definition(other.definition))  # its groups, curves, constraints
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from scenes._definition import ConstraintSpec as ConstraintSpec  # noqa: E402
 from scenes._definition import CurvePointSpec as CurvePointSpec  # noqa: E402
 from scenes._definition import RigCurveSpec as RigCurveSpec  # noqa: E402
 from scenes._definition import SquidgetDefinition as SquidgetDefinition  # noqa: E402
+from scenes._describe import describe_definition as describe_definition  # noqa: E402
+from scenes._registry import MjcfSource as MjcfSource  # noqa: E402
 from scenes._registry import available as available  # noqa: E402
 from scenes._registry import load as load  # noqa: E402
 from scenes._registry import load_mjcf as load_mjcf  # noqa: E402

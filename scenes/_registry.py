@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import copy
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
 
-from scenes._definition import parse_definition
-from scenes._derive import derive_definition
+from scenes._definition import ConstraintSpec, parse_definition
+from scenes._derive import character_root, derive_definition
+from scenes._mjcf_defaults import rest_pose
 from scenes._scene import Scene
 from scenes.errors import SceneLoadError, UnknownSceneError
 
@@ -67,16 +71,59 @@ def load(name: str) -> Scene:
     return Scene(name, model, parse_definition(item.definition, model), source=item.xml)
 
 
-def load_mjcf(path: str | Path, name: str | None = None) -> Scene:
-    """Load any MJCF character; its attribute groups and rig curves come from its tree."""
-    path = Path(path)
-    model = _compile(path)
+MjcfSource = str | os.PathLike[str] | mujoco.MjModel | mujoco.MjSpec
+"""What `load_mjcf` takes: an MJCF file, a compiled model or an (uncompiled) spec."""
+
+
+def load_mjcf(
+    source: MjcfSource,
+    name: str | None = None,
+    *,
+    constraints: Sequence[ConstraintSpec] | None = None,
+) -> Scene:
+    """Load any MJCF character: a file path, an `MjModel` or an `MjSpec`.
+
+    Its attribute groups, rig curves (whole limbs, the spine to the head) and default
+    constraints (joint limits, its equality constraints as grips, feet resting on the floor,
+    balance) are derived from the model (docs/scenes.md, "Foreign MJCF"); `constraints`
+    replaces the derived constraints. The scene starts at, and `scene.reset()` returns to, the
+    rest pose `scene.rest_qpos` (qpos0 with limited joints clipped into range, a floating
+    character lowered onto its floor). The caller's model or spec is not changed.
+
+    Raises:
+        SceneLoadError: a missing or broken file, a spec that does not compile, or a model
+            with nothing articulated (no hinge, slide or ball joint).
+    """
+    path: Path | None = None
+    if isinstance(source, mujoco.MjModel):
+        model = copy.copy(source)
+        where, default_name = "model", "mjcf"
+    elif isinstance(source, mujoco.MjSpec):
+        where = "spec"
+        try:
+            model = source.copy().compile()
+        except ValueError as exc:
+            message = " ".join(str(exc).split())
+            raise SceneLoadError(f"spec: MuJoCo cannot compile it: {message}") from exc
+        default_name = source.modelname or "mjcf"
+    elif isinstance(source, str | os.PathLike):
+        path = Path(source)
+        model = _compile(path)
+        where, default_name = str(path), path.stem
+    else:
+        raise SceneLoadError(
+            f"load_mjcf: expected a file path, mujoco.MjModel or mujoco.MjSpec, "
+            f"got {type(source).__name__}"
+        )
     articulated = [j for j in range(model.njnt) if int(model.jnt_type[j]) in _ARTICULATED]
     if not articulated:
         raise SceneLoadError(
-            f"{path}: no articulated body (no hinge, slide or ball joint): nothing to pose"
+            f"{where}: no articulated body (no hinge, slide or ball joint): nothing to pose"
         )
-    return Scene(name or path.stem, model, derive_definition(model), source=path)
+    root = character_root(model)
+    rest, notes = rest_pose(model, root)
+    definition = derive_definition(model, "; ".join(notes), rest, constraints)
+    return Scene(name or default_name, model, definition, source=path, rest_qpos=rest)
 
 
 def _compile(path: Path) -> mujoco.MjModel:

@@ -39,6 +39,7 @@ class Scene:
         model: mujoco.MjModel,
         definition: SquidgetDefinition,
         source: Path | None = None,
+        rest_qpos: npt.ArrayLike | None = None,
     ) -> None:
         self.name = name
         self.model = model
@@ -48,6 +49,12 @@ class Scene:
         self.joints: tuple[JointInfo, ...] = tuple(self._joint_info(j) for j in range(model.njnt))
         self._joint_by_name = {j.name: j for j in self.joints}
         self.character_root = int(model.body(definition.character_root).id)
+        self.rest_qpos: np.ndarray | None = None
+        if rest_qpos is not None:
+            rest = np.array(rest_qpos, dtype=float)
+            if rest.shape != (model.nq,) or not np.all(np.isfinite(rest)):
+                raise SceneValueError(f"rest_qpos: expected finite ({model.nq},), got {rest.shape}")
+            self.rest_qpos = rest
         self.reset()
 
     # -- names ------------------------------------------------------------------------
@@ -161,10 +168,13 @@ class Scene:
         return f"qpos[{index}]"
 
     def reset(self, keyframe: str | None = None) -> None:
-        """Reset to a named keyframe, or the definition's default (else the model's qpos0)."""
+        """Reset to a named keyframe, or the definition's default, else the scene's rest pose
+        (`rest_qpos`, as `load_mjcf` derives it), else the model's qpos0."""
         mujoco.mj_resetData(self.model, self.data)
         name = keyframe if keyframe is not None else self.definition.default_keyframe
-        if name is not None:
+        if name is None and self.rest_qpos is not None:
+            self.data.qpos[:] = self.rest_qpos
+        elif name is not None:
             if name not in self.keyframe_names:
                 known = ", ".join(self.keyframe_names) or "none"
                 raise SceneValueError(
