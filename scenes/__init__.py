@@ -25,6 +25,10 @@ from scenes._registry import load as load  # noqa: E402
 from scenes._registry import load_mjcf as load_mjcf  # noqa: E402
 from scenes._scene import JointInfo as JointInfo  # noqa: E402
 from scenes._scene import Scene as Scene  # noqa: E402
+from scenes._sidecar import SIDECAR_FORMAT as SIDECAR_FORMAT  # noqa: E402
+from scenes._sidecar import apply_sidecar as apply_sidecar  # noqa: E402
+from scenes._sidecar import read_sidecar as read_sidecar  # noqa: E402
+from scenes._sidecar import sidecar_beside as sidecar_beside  # noqa: E402
 from scenes.errors import SceneError as SceneError  # noqa: E402
 from scenes.errors import SceneLoadError as SceneLoadError  # noqa: E402
 from scenes.errors import SceneValueError as SceneValueError  # noqa: E402

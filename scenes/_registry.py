@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import copy
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Literal
 
 import mujoco
 
@@ -14,6 +15,7 @@ from scenes._definition import ConstraintSpec, parse_definition
 from scenes._derive import character_root, derive_definition
 from scenes._mjcf_defaults import rest_pose
 from scenes._scene import Scene
+from scenes._sidecar import apply_sidecar, sidecar_for
 from scenes.errors import SceneLoadError, UnknownSceneError
 
 _HERE = Path(__file__).resolve().parent
@@ -80,19 +82,24 @@ def load_mjcf(
     name: str | None = None,
     *,
     constraints: Sequence[ConstraintSpec] | None = None,
+    sidecar: str | os.PathLike[str] | Mapping[str, Any] | Literal[False] | None = None,
 ) -> Scene:
     """Load any MJCF character: a file path, an `MjModel` or an `MjSpec`.
 
     Its attribute groups, rig curves (whole limbs, the spine to the head) and default
     constraints (joint limits, its equality constraints as grips, feet resting on the floor,
     balance) are derived from the model (docs/scenes.md, "Foreign MJCF"); `constraints`
-    replaces the derived constraints. The scene starts at, and `scene.reset()` returns to, the
+    replaces the derived constraints. A sidecar (docs/scenes.md, "Sidecar": a file or its
+    JSON object) then names groups, picks curves and adds constraints; by default the file
+    `<stem>.squidgets.json` beside a model file is used when it exists (`sidecar=False`: never).
+    The scene starts at, and `scene.reset()` returns to, the
     rest pose `scene.rest_qpos` (qpos0 with limited joints clipped into range, a floating
     character lowered onto its floor). The caller's model or spec is not changed.
 
     Raises:
-        SceneLoadError: a missing or broken file, a spec that does not compile, or a model
-            with nothing articulated (no hinge, slide or ball joint).
+        SceneLoadError: a missing or broken file, a spec that does not compile, a model
+            with nothing articulated (no hinge, slide or ball joint), or a sidecar that
+            cannot be used (naming a joint or body the model lacks, with close matches).
     """
     path: Path | None = None
     if isinstance(source, mujoco.MjModel):
@@ -123,6 +130,9 @@ def load_mjcf(
     root = character_root(model)
     rest, notes = rest_pose(model, root)
     definition = derive_definition(model, "; ".join(notes), rest, constraints)
+    chosen = sidecar_for(path, sidecar)
+    if chosen is not None:
+        definition = apply_sidecar(definition, model, chosen)  # its keyframe wins over rest
     return Scene(name or default_name, model, definition, source=path, rest_qpos=rest)
 
 

@@ -23,6 +23,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("name", nargs="?", help="a registered scene to show in full")
     p.add_argument("--mjcf", type=Path, help="any MJCF file: show its derived definition")
+    p.add_argument(
+        "--sidecar",
+        type=Path,
+        help="with --mjcf: this sidecar instead of FILE's <stem>.squidgets.json (docs/scenes.md)",
+    )
     p.set_defaults(func=run)
 
 
@@ -30,7 +35,13 @@ def run(args: argparse.Namespace) -> int:
     if args.name and args.mjcf:
         raise scenes.SceneValueError("give a scene NAME or --mjcf FILE, not both")
     if args.name or args.mjcf:
-        scene = scenes.load_mjcf(args.mjcf) if args.mjcf else scenes.load(args.name)
+        if args.sidecar and not args.mjcf:
+            raise scenes.SceneValueError("--sidecar goes with --mjcf FILE")
+        scene = (
+            scenes.load_mjcf(args.mjcf, sidecar=args.sidecar)
+            if args.mjcf
+            else scenes.load(args.name)
+        )
         print(scene.summary())
         print(scenes.describe_definition(scene.definition))
         return 0
