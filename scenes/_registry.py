@@ -133,7 +133,10 @@ def load_mjcf(
     chosen = sidecar_for(path, sidecar)
     if chosen is not None:
         definition = apply_sidecar(definition, model, chosen)  # its keyframe wins over rest
-    return Scene(name or default_name, model, definition, source=path, rest_qpos=rest)
+    scene = Scene(name or default_name, model, definition, source=path, rest_qpos=rest)
+    if chosen is not None and not isinstance(chosen, Mapping):
+        scene.sidecar = Path(chosen)
+    return scene
 
 
 def _compile(path: Path) -> mujoco.MjModel:

@@ -46,6 +46,7 @@ class Scene:
         self.data = mujoco.MjData(model)
         self.definition = definition
         self.source = source
+        self.sidecar: Path | None = None  # the sidecar file `load_mjcf` applied, if any
         self.joints: tuple[JointInfo, ...] = tuple(self._joint_info(j) for j in range(model.njnt))
         self._joint_by_name = {j.name: j for j in self.joints}
         self.character_root = int(model.body(definition.character_root).id)

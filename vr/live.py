@@ -29,7 +29,7 @@ import math
 import queue
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -369,6 +369,7 @@ def run_live(
     session: Session | None = None,
     workflow: str | None = None,
     on_ready: Callable[[], None] | None = None,
+    extra_meta: Mapping[str, object] | None = None,
 ) -> LiveSummary:
     """Run one live session on `scene` (a loaded `scenes.Scene`) until stopped.
 
@@ -378,6 +379,8 @@ def run_live(
     workflow: start in this workflow (recorded as a `set_workflow` action at t = 0).
     shadows: render shadows, reflections and the skybox in the headset (off: frame budget).
     graphics: the headset view's OpenGL binding, "egl", "glx" or "auto" (`vr.headset`).
+    extra_meta: more entries for the recording header's `meta` (the `mjcf` and `sidecar`
+    files of a foreign scene, so `replay` loads it again).
     Raises `RuntimeUnavailable` when there is no runtime (before anything is recorded).
     """
     placement = placement if placement is not None else StagePlacement()
@@ -400,6 +403,7 @@ def run_live(
             "scale": placement.scale,
         },
         "headset_view": not headless,
+        **(extra_meta or {}),
     }
     try:
         if headless:

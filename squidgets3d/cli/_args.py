@@ -33,19 +33,48 @@ def image_size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def add_scene_arguments(parser: argparse.ArgumentParser) -> None:
-    """`--scene NAME | --mjcf FILE` and `--keyframe K`, for commands that show one pose."""
+def add_scene_source(
+    parser: argparse.ArgumentParser, *, default: str | None = "axe_chopper"
+) -> None:
+    """`--scene NAME | --mjcf FILE` and `--sidecar FILE` (docs/scenes.md, "Sidecar")."""
     from pathlib import Path
 
     src = parser.add_mutually_exclusive_group()
-    src.add_argument("--scene", default="axe_chopper", help="registered scene name (see `scenes`)")
-    src.add_argument("--mjcf", type=Path, help="any MJCF file instead of a registered scene")
+    src.add_argument("--scene", default=default, help="registered scene name (see `scenes`)")
+    src.add_argument(
+        "--mjcf",
+        type=Path,
+        metavar="FILE",
+        help="any MJCF file instead of a registered scene (groups, curves and constraints "
+        "derived from it; `squidgets3d scenes --mjcf FILE` lists them)",
+    )
+    parser.add_argument(
+        "--sidecar",
+        type=Path,
+        metavar="FILE",
+        help="with --mjcf: the sidecar to apply (default: FILE's <stem>.squidgets.json if any)",
+    )
+
+
+def load_scene_source(args: argparse.Namespace) -> scenes.Scene:
+    """The scene `add_scene_source` asked for (not reset to any keyframe)."""
+    if getattr(args, "sidecar", None) is not None and getattr(args, "mjcf", None) is None:
+        raise scenes.SceneValueError("--sidecar goes with --mjcf FILE")
+    if getattr(args, "mjcf", None) is not None:
+        return scenes.load_mjcf(args.mjcf, sidecar=args.sidecar)
+    return scenes.load(args.scene)
+
+
+def add_scene_arguments(parser: argparse.ArgumentParser) -> None:
+    """`--scene NAME | --mjcf FILE`, `--sidecar FILE` and `--keyframe K`, for commands that
+    show one pose."""
+    add_scene_source(parser)
     parser.add_argument("--keyframe", help="keyframe name (default: the scene's default keyframe)")
 
 
 def scene_from_args(args: argparse.Namespace) -> scenes.Scene:
     """The scene `add_scene_arguments` asked for, at the requested keyframe."""
-    scene = scenes.load_mjcf(args.mjcf) if args.mjcf else scenes.load(args.scene)
+    scene = load_scene_source(args)
     if args.keyframe:
         scene.reset(args.keyframe)
     return scene

@@ -53,10 +53,38 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         f"{BOOKMARK_RECORDING}",
     )
     p.add_argument("--no-pictures", action="store_true", help="skip the PNGs (faster)")
+    p.add_argument(
+        "--mjcf",
+        type=Path,
+        metavar="FILE",
+        help="any MJCF file instead of the axe scene: replay --recording on it, or without "
+        "one, list its derived definition and picture its rest pose and keyframes",
+    )
+    p.add_argument(
+        "--sidecar",
+        type=Path,
+        metavar="FILE",
+        help="with --mjcf: the sidecar to apply (default: FILE's <stem>.squidgets.json if any)",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.sidecar is not None and args.mjcf is None:
+        raise scenes.SceneValueError("--sidecar goes with --mjcf FILE")
+    if args.mjcf is not None:
+        if args.recording is not None:
+            _replay(
+                args.recording,
+                args.out,
+                pictures=not args.no_pictures,
+                mjcf=args.mjcf,
+                sidecar=args.sidecar,
+            )
+            return 0
+        scene = scenes.load_mjcf(args.mjcf, sidecar=args.sidecar)
+        print(scenes.describe_definition(scene.definition))
+        return _keyframes(args.out, scene)
     recording = args.recording if args.recording is not None else bundled_recording()
     if args.recording is None and not recording.is_file():
         print(f"note: the bundled recording {recording} is missing; rendering the keyframes")
@@ -70,10 +98,19 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _replay(recording: Path, out: Path, *, pictures: bool) -> None:
+def _replay(
+    recording: Path,
+    out: Path,
+    *,
+    pictures: bool,
+    mjcf: Path | None = None,
+    sidecar: Path | None = None,
+) -> None:
     from squidgets3d.replay import replay
 
-    result = replay(recording, out=out, pictures=pictures, name=recording.name)
+    result = replay(
+        recording, out=out, pictures=pictures, name=recording.name, mjcf=mjcf, sidecar=sidecar
+    )
     print(result.summary())
     shots = [f for f in result.files if f.startswith("edit_") and f.endswith(".png")]
     if shots:  # edit order, before | after
@@ -83,20 +120,25 @@ def _replay(recording: Path, out: Path, *, pictures: bool) -> None:
         print(f"pictures: {sheet} (every edit, before | after) and edit_*.png in {out}/")
 
 
-def _keyframes(out: Path) -> int:
-    """The fallback: each keyframe of the scene from two cameras, and a summary."""
-    scene = scenes.load(DEMO_SCENE)
+def _keyframes(out: Path, scene: scenes.Scene | None = None) -> int:
+    """The fallback (and `--mjcf` without a recording): the scene's start pose and each of
+    its keyframes from two cameras (or a framing one), and a summary."""
+    scene = scene if scene is not None else scenes.load(DEMO_SCENE)
     m = scene.model
     print(scene.summary())
     print(f"  character mass {scene.character_mass():.1f} kg, {len(scene.joints)} joints")
     images, labels = [], []
     cameras = [c for c in ("front", "side") if c in {m.camera(i).name for i in range(m.ncam)}]
-    for key in scene.keyframe_names:
+    keys: list[str | None] = list(scene.keyframe_names)
+    if scene.definition.default_keyframe is None:
+        keys.insert(0, None)  # the rest pose
+    for key in keys:
         scene.reset(key)
         views = [render_image(scene, camera=c or None, size=(800, 600)) for c in cameras or [""]]
-        save_png(np.hstack(views), out / f"{key}.png")
+        label = key or "rest"
+        save_png(np.hstack(views), out / f"{label}.png")
         images += views
-        labels += [f"{key} ({c or 'auto'})" for c in cameras or [""]]
+        labels += [f"{label} ({c or 'auto'})" for c in cameras or [""]]
     sheet = save_png(
         contact_sheet(images, labels, columns=max(1, len(cameras))), out / "keyframes.png"
     )

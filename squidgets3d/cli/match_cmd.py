@@ -3,6 +3,8 @@
 Input formats (see docs/matching.md):
   STROKE.json  {"points": [[x, y, z], ...], "times": [t, ...]}       ("times" optional, [s])
   CURVES.json  {"curves": [{"name": str, "points": [[x, y, z], ...], "closed": bool}, ...]}
+Without CURVES.json the curves are a scene's (`--scene`, `--mjcf FILE`, `--keyframe`): its
+rig curves and the abstraction curves seen from `--eye` (default: the default camera's).
 Output: {"matches": [{"name", "index", "energy", "coverage", "transform"}, ...]}, best first.
 """
 
@@ -14,7 +16,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from squidgets3d.cli._args import vector3
+from squidgets3d.cli._args import add_scene_arguments, scene_from_args, vector3
 from squidgets3d.errors import MatchInputError
 from squidgets3d.matching import PRESETS, MatchWeights, match_curves
 
@@ -31,7 +33,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument("stroke", type=Path, metavar="STROKE.json", help="the stroke")
-    p.add_argument("curves", type=Path, metavar="CURVES.json", help="the curves")
+    p.add_argument(
+        "curves",
+        type=Path,
+        nargs="?",
+        metavar="CURVES.json",
+        help="the curves (default: the curves of --scene / --mjcf at --keyframe)",
+    )
+    add_scene_arguments(p)
     p.add_argument(
         "--preset",
         choices=PRESETS,
@@ -113,9 +122,33 @@ def load_curves(path: Path) -> tuple[list[str], list[Any], list[bool]]:
     return names, points, closed
 
 
+def scene_curves(args: argparse.Namespace) -> tuple[list[str], list[Any], list[bool]]:
+    """Names, world points and closed flags of the scene's rig and abstraction curves."""
+    import numpy as np
+
+    from squidgets3d.curves import abstraction_curves, rig_curves
+    from squidgets3d.rendering import default_camera
+
+    scene = scene_from_args(args)
+    eye = args.eye if args.eye is not None else default_camera(scene).eye
+    curves = [*rig_curves(scene), *abstraction_curves(scene, np.asarray(eye, dtype=float))]
+    return (
+        [c.name for c in curves],
+        [c.world_points(scene.data) for c in curves],
+        [bool(c.closed) for c in curves],
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     stroke = load_stroke(args.stroke)
-    names, curves, closed = load_curves(args.curves)
+    if args.curves is not None:
+        if args.mjcf is not None or args.keyframe is not None or args.sidecar is not None:
+            raise MatchInputError(
+                "give CURVES.json or a scene's curves (--mjcf, --keyframe), not both"
+            )
+        names, curves, closed = load_curves(args.curves)
+    else:
+        names, curves, closed = scene_curves(args)
     weights = MatchWeights.preset(args.preset, args.device)
     matches = match_curves(
         stroke,

@@ -24,6 +24,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("recording", type=Path, help="the recording, REC.jsonl")
     p.add_argument("--out", type=Path, default=Path("out/replay"), help="output folder")
     p.add_argument(
+        "--mjcf",
+        type=Path,
+        metavar="FILE",
+        help="replay on this MJCF file instead of the recording's scene (default: the "
+        "header's meta.mjcf when `vr --mjcf` recorded it, else its registered scene)",
+    )
+    p.add_argument(
+        "--sidecar",
+        type=Path,
+        metavar="FILE",
+        help="with --mjcf: the sidecar to apply (default: FILE's <stem>.squidgets.json if any)",
+    )
+    p.add_argument(
         "--workflow",
         choices=WORKFLOWS,
         default=None,
@@ -56,6 +69,8 @@ def run(args: argparse.Namespace) -> int:
         pictures=not args.no_pictures,
         hold_seconds=args.hold,
         progress={"auto": None, "on": True, "off": False}[args.progress],
+        mjcf=args.mjcf,
+        sidecar=args.sidecar,
     )
     print(result.summary())
     return 0

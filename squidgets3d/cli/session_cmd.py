@@ -28,9 +28,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     verbs = p.add_subparsers(dest="verb", metavar="VERB", required=True)
     info = verbs.add_parser("info", help="scene, pose, canvases, bookmarks, chains, history")
     info.add_argument("file", type=Path, help="the session file")
+    _add_mjcf(info)
     info.set_defaults(func=run_info)
     export = verbs.add_parser("export", help="poses and chains as MJCF keyframes")
     export.add_argument("file", type=Path, help="the session file")
+    _add_mjcf(export)
     export.add_argument("--out", type=Path, default=Path("out/session"), help="output folder")
     export.add_argument(
         "--steps",
@@ -48,26 +50,49 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     export.set_defaults(func=run_export)
     render = verbs.add_parser("render", help="a picture of the current pose with the board")
     render.add_argument("file", type=Path, help="the session file")
+    _add_mjcf(render)
     render.add_argument("--out", type=Path, default=Path("session.png"), help="PNG to write")
     render.add_argument("--size", type=image_size, default=(1280, 960), help="WxH pixels")
     render.set_defaults(func=run_render)
 
 
-def _open(path: Path):  # type: ignore[no-untyped-def]
+def _add_mjcf(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--mjcf",
+        type=Path,
+        metavar="FILE",
+        help="the session's scene from this MJCF file (default: the file or registered scene "
+        "the session names); its joints must be the session's",
+    )
+    parser.add_argument(
+        "--sidecar",
+        type=Path,
+        metavar="FILE",
+        help="the sidecar to apply (default: the MJCF's <stem>.squidgets.json if any)",
+    )
+
+
+def _open(path: Path, args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """The saved session's scene and a Session holding it (read and checked first)."""
     import scenes
     from squidgets3d.engine import Session
     from squidgets3d.persistence import read_session_file
 
     saved = read_session_file(path)
-    scene = scenes.load_mjcf(saved.mjcf, saved.scene) if saved.mjcf else scenes.load(saved.scene)
+    mjcf = args.mjcf if args.mjcf is not None else saved.mjcf
+    if args.sidecar is not None and mjcf is None:
+        raise scenes.SceneValueError("--sidecar goes with --mjcf FILE (or a session of one)")
+    if mjcf:
+        scene = scenes.load_mjcf(mjcf, saved.scene, sidecar=args.sidecar)
+    else:
+        scene = scenes.load(saved.scene)
     session = Session(scene, abstraction=False)
     session.load(path)
     return saved, session
 
 
 def run_info(args: argparse.Namespace) -> int:
-    saved, session = _open(args.file)
+    saved, session = _open(args.file, args)
     board = session.board
     print(f"{args.file}: scene {saved.scene}, workflow {saved.workflow}, nq {saved.nq}")
     print(
@@ -97,7 +122,7 @@ def run_info(args: argparse.Namespace) -> int:
 def run_export(args: argparse.Namespace) -> int:
     from squidgets3d.replay._keyframes import write_keyframe_files
 
-    _, session = _open(args.file)
+    _, session = _open(args.file, args)
     scene, board = session.scene, session.board
     poses = [("current", session.qpos), *((b.name, b.qpos) for b in board.bookmarks)]
     keys, standalone = write_keyframe_files(
@@ -126,7 +151,7 @@ def run_render(args: argparse.Namespace) -> int:
     from squidgets3d.bookmarks import board_overlays
     from squidgets3d.rendering import render_image, save_png
 
-    _, session = _open(args.file)
+    _, session = _open(args.file, args)
     image = render_image(session.scene, size=args.size, overlays=board_overlays(session.board))
     print(f"picture: {save_png(image, args.out)}")
     return 0

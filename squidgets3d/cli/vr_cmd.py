@@ -9,7 +9,7 @@ import sys
 import threading
 from pathlib import Path
 
-import scenes
+from squidgets3d.cli._args import add_scene_source, load_scene_source
 from squidgets3d.errors import InputError
 
 
@@ -25,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "runtime went away mid-session (the recording is complete up to then)."
         ),
     )
-    p.add_argument("--scene", default="axe_chopper", help="registered scene name (see `scenes`)")
+    add_scene_source(p)
     p.add_argument(
         "--record",
         type=Path,
@@ -93,6 +93,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def scene_meta(args: argparse.Namespace) -> dict[str, object]:
+    """Recording-header `meta` naming a foreign scene's files (absolute), so that `replay`
+    loads the same scene again; empty for a registered scene."""
+    if args.mjcf is None:
+        return {}
+    meta: dict[str, object] = {"mjcf": str(Path(args.mjcf).resolve())}
+    if args.sidecar is not None:
+        meta["sidecar"] = str(Path(args.sidecar).resolve())
+    return meta
+
+
 def _ms(seconds: float) -> str:
     return "n/a" if seconds != seconds else f"{1000 * seconds:.1f} ms"
 
@@ -107,8 +118,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.rate > 0:
         raise InputError(f"--rate: expected polls per second > 0, got {args.rate}")
     placement = StagePlacement.parse(args.stage)
-    scene = scenes.load(args.scene)
-    record = args.record if args.record is not None else default_recording_path(args.scene)
+    scene = load_scene_source(args)
+    record = args.record if args.record is not None else default_recording_path(scene.name)
     autosave = args.autosave or record.with_name(
         record.name.removesuffix(".jsonl") + ".session.json"
     )
@@ -129,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         summary = run_live(
             scene,
-            args.scene,
+            scene.name,
             recording=record,
             session=session,
             placement=placement,
@@ -143,6 +154,7 @@ def run(args: argparse.Namespace) -> int:
             graphics=args.graphics,
             stop=stop,
             on_ready=lambda: print("squidgets3d vr: live (Ctrl-C to stop)", flush=True),
+            extra_meta=scene_meta(args),
         )
     finally:
         for s, handler in previous.items():

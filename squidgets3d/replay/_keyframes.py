@@ -137,6 +137,8 @@ def scene_with_keyframes_xml(scene: Scene, poses: Sequence[Pose], *, comment: st
         for child in list(parent):
             if child.tag == "keyframe":
                 parent.remove(child)
+            elif child.tag == "size":  # `<size nkey=N>` would add N keys of qpos0
+                child.attrib.pop("nkey", None)
     _absolute_asset_dirs(root, base)
     body = ET.tostring(root, encoding="unicode")
     end = body.rindex("</mujoco>")

@@ -150,6 +150,25 @@ def _edit_entry(index: int, record: EditRecord, curve: SquidgetCurve | None) -> 
     }
 
 
+def _scene_of(
+    rec: Recording,
+    mjcf: str | os.PathLike[str] | None,
+    sidecar: str | os.PathLike[str] | None,
+) -> scenes.Scene:
+    """The scene to replay `rec` on: `mjcf` (with `sidecar`), else the header meta's
+    `mjcf` (and `sidecar`), else the registered scene the header names."""
+    if mjcf is None and sidecar is not None:
+        raise InputError("sidecar: goes with mjcf (an MJCF file to replay on)")
+    meta = rec.header.meta
+    if mjcf is None and isinstance(meta.get("mjcf"), str):
+        mjcf = str(meta["mjcf"])
+        side = meta.get("sidecar")
+        sidecar = str(side) if isinstance(side, str) else None
+    if mjcf is not None:
+        return scenes.load_mjcf(mjcf, rec.header.scene, sidecar=sidecar)
+    return scenes.load(rec.header.scene)
+
+
 def replay(
     recording: str | os.PathLike[str] | Recording,
     *,
@@ -159,6 +178,8 @@ def replay(
     hold_seconds: float = 0.0,
     progress: bool | None = None,
     name: str | None = None,
+    mjcf: str | os.PathLike[str] | None = None,
+    sidecar: str | os.PathLike[str] | None = None,
 ) -> ReplayResult:
     """Replay a recording (a path, or a `Recording` already read) through a `Session`.
 
@@ -168,7 +189,10 @@ def replay(
     hold_seconds: [s] simulated hold in each plausibility report (0: none). progress: a
     tqdm bar on stderr (None: only when stderr is a terminal and the recording has at least
     `PROGRESS_MIN_EVENTS` events). name: the recording's name in the report (default: the
-    file's base name). The scene starts at the header's `meta["keyframe"]` when that is a
+    file's base name). mjcf / sidecar: replay on this MJCF file (and sidecar) instead of the
+    header's registered scene; by default a recording whose header `meta` names an `mjcf`
+    (what `squidgets3d vr --mjcf` records) is replayed on that file (and its `sidecar`).
+    The scene starts at the header's `meta["keyframe"]` when that is a
     string, else at its default keyframe. Raises `RecordingError` for a bad recording,
     `SceneError` for an unknown scene or keyframe and `InputError` for bad options; events
     the engine rejects are skipped and listed in the report's `input_errors`.
@@ -182,12 +206,12 @@ def replay(
         rec, file_name = read_recording(recording), name or Path(recording).name
     read_s = time.perf_counter() - started
     keyframe = rec.header.meta.get("keyframe")
-    scene = scenes.load(rec.header.scene)
+    scene = _scene_of(rec, mjcf, sidecar)
     if isinstance(keyframe, str):
         scene.reset(keyframe)  # an unknown keyframe raises SceneError, listing the known ones
     session = Session(scene, workflow=workflow or "one_stroke", hold_seconds=hold_seconds)
     folder = Path(out) if out is not None else None
-    painter = scenes.load(rec.header.scene) if folder is not None and pictures else None
+    painter = _scene_of(rec, mjcf, sidecar) if folder is not None and pictures else None
     start = scene.qpos
     edits: list[dict[str, Any]] = []
     poses: list[tuple[str, np.ndarray]] = []
