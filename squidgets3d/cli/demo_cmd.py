@@ -109,7 +109,13 @@ def _replay(
     from squidgets3d.replay import replay
 
     result = replay(
-        recording, out=out, pictures=pictures, name=recording.name, mjcf=mjcf, sidecar=sidecar
+        recording,
+        out=out,
+        pictures=pictures,
+        name=recording.name,
+        mjcf=mjcf,
+        sidecar=sidecar,
+        hold_check=True,
     )
     print(result.summary())
     shots = [f for f in result.files if f.startswith("edit_") and f.endswith(".png")]

@@ -44,6 +44,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--no-pictures", action="store_true", help="skip the before/after PNGs")
     p.add_argument(
+        "--no-hold-check",
+        action="store_true",
+        help="skip simulating each keyframe 2 s with its holding ctrl (report.json holds)",
+    )
+    p.add_argument(
         "--hold",
         type=float,
         default=0.0,
@@ -71,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         progress={"auto": None, "on": True, "off": False}[args.progress],
         mjcf=args.mjcf,
         sidecar=args.sidecar,
+        hold_check=not args.no_hold_check,
     )
     print(result.summary())
     return 0

@@ -129,6 +129,10 @@ def run_export(args: argparse.Namespace) -> int:
         scene, poses, args.out, "poses", comment=f"poses of {args.file.name}"
     )
     print(f"poses: {keys} ({len(poses)} keys; standalone: {standalone})")
+    from squidgets3d.holding import hold_check
+
+    for name, q in poses:  # what a simulation of the key with its ctrl does
+        print(f"  {name}: {hold_check(scene, q).summary()}")
     for chain in board.chains:
         sequence = session.chain_sequence(
             chain.name, per_segment=args.steps, duration=args.duration

@@ -85,30 +85,46 @@ def _checked_poses(
     return out
 
 
-def _key_lines(model: mujoco.MjModel, poses: Sequence[Pose], indent: str) -> list[str]:
+def _key_lines(
+    model: mujoco.MjModel, poses: Sequence[Pose], indent: str, scene: Scene | None = None
+) -> list[str]:
     lines = []
     for name, q, time in _checked_poses(model, poses):
         text = f"{indent}<key name={quoteattr(name)}"
         if time is not None:
             text += f" time={quoteattr(repr(time))}"
         text += f" qpos={quoteattr(_numbers(q))}"
-        ctrl = position_controls(model, q)
+        if scene is not None:
+            from squidgets3d.holding import holding_controls
+
+            ctrl: np.ndarray | None = holding_controls(scene, q)
+        else:
+            ctrl = position_controls(model, q)
         if ctrl is not None and model.nu:
             text += f" ctrl={quoteattr(_numbers(ctrl))}"
         lines.append(text + "/>")
     return lines
 
 
-def keyframes_xml(model: mujoco.MjModel, poses: Sequence[Pose], *, comment: str = "") -> str:
+def keyframes_xml(
+    model: mujoco.MjModel,
+    poses: Sequence[Pose],
+    *,
+    comment: str = "",
+    scene: Scene | None = None,
+) -> str:
     """MJCF text `<mujoco><keyframe><key name=... [time=...] qpos=... [ctrl=...]/>...` for
     (name, qpos (nq,)) or (name, qpos, time [s]) items. Numbers are written in Python's
     shortest round-trip repr, so loading the file gives the poses and times bit for bit.
-    Include it from the scene's MJCF, or copy the keys."""
+    Include it from the scene's MJCF, or copy the keys. `ctrl`: with `scene` (whose model
+    `model` is), the controls that hold each pose (`squidgets3d.holding.holding_controls`:
+    gravity and the static load compensated); without, position-servo targets alone
+    (`position_controls`), when every actuator is one."""
     lines = ["<mujoco>"]
     if comment:
         lines.append(f"  <!-- {_comment(comment)} -->")
     lines.append("  <keyframe>")
-    lines += _key_lines(model, poses, "    ")
+    lines += _key_lines(model, poses, "    ", scene)
     lines += ["  </keyframe>", "</mujoco>", ""]
     return "\n".join(lines)
 
@@ -130,7 +146,7 @@ def scene_with_keyframes_xml(scene: Scene, poses: Sequence[Pose], *, comment: st
     if source is None or not Path(source).is_file():
         raise InputError(f"scene {scene.name!r}: no MJCF source file to export with keyframes")
     base = Path(source).resolve().parent
-    keys = _key_lines(scene.model, poses, "    ")
+    keys = _key_lines(scene.model, poses, "    ", scene)
     root = _parse_xml_file(Path(source))
     _inline_includes(root, base, Path(source).resolve().parent, 0)
     for parent in list(root.iter()):
@@ -175,7 +191,9 @@ def write_keyframe_files(
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     keys = out / f"{stem}_keyframes.xml"
-    keys.write_text(keyframes_xml(scene.model, poses, comment=comment), encoding="utf-8")
+    keys.write_text(
+        keyframes_xml(scene.model, poses, comment=comment, scene=scene), encoding="utf-8"
+    )
     return keys, write_scene_with_keyframes(
         scene, poses, out / f"{stem}_scene.xml", comment=comment
     )

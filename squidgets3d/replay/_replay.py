@@ -67,6 +67,19 @@ class ReplayResult:
             f"  edits: {s['edits']}, converged {s['converged']}, plausible {s['plausible']}"
             + (f"; {len(r['input_errors'])} bad events skipped" if r["input_errors"] else ""),
         ]
+        holds = r.get("holds") or []
+        if holds:
+            bad = [h for h in holds if not h["held"]]
+            lines.append(
+                f"  hold {holds[0]['seconds']:g} s under mj_step with the keyframes' ctrl: "
+                f"{len(holds) - len(bad)} of {len(holds)} poses held within "
+                f"{holds[0]['tolerance'] * 100:g} cm"
+            )
+            for h in bad:
+                drift = "unstable" if h["max_drift"] is None else f"{h['max_drift'] * 100:.1f} cm"
+                lines.append(
+                    f"  pose {h['pose']} cannot be held: drift {drift} ({h['worst_body']})"
+                )
         for e in r["edits"]:
             if e["kind"] not in EDIT_KINDS and e["kind"] not in ("select", "nothing_selected"):
                 lines.append(f"  t={e['time']:.2f}s {e['kind']:<16} {e['subject'] or '-'}")
@@ -150,6 +163,12 @@ def _edit_entry(index: int, record: EditRecord, curve: SquidgetCurve | None) -> 
     }
 
 
+def _holds(scene: scenes.Scene, poses: list[tuple[str, np.ndarray]]) -> list[dict[str, Any]]:
+    from squidgets3d.holding import hold_check
+
+    return [{"pose": name, **hold_check(scene, q).to_dict()} for name, q in poses]
+
+
 def _scene_of(
     rec: Recording,
     mjcf: str | os.PathLike[str] | None,
@@ -180,6 +199,7 @@ def replay(
     name: str | None = None,
     mjcf: str | os.PathLike[str] | None = None,
     sidecar: str | os.PathLike[str] | None = None,
+    hold_check: bool = False,
 ) -> ReplayResult:
     """Replay a recording (a path, or a `Recording` already read) through a `Session`.
 
@@ -192,6 +212,9 @@ def replay(
     file's base name). mjcf / sidecar: replay on this MJCF file (and sidecar) instead of the
     header's registered scene; by default a recording whose header `meta` names an `mjcf`
     (what `squidgets3d vr --mjcf` records) is replayed on that file (and its `sidecar`).
+    hold_check: run `squidgets3d.holding.hold_check` (2 s of `mj_step` with the holding
+    controls `keyframes.xml` carries) on every pose `keyframes.xml` holds, into the
+    report's `holds` (and the summary names each pose that does not hold, with its drift).
     The scene starts at the header's `meta["keyframe"]` when that is a
     string, else at its default keyframe. Raises `RecordingError` for a bad recording,
     `SceneError` for an unknown scene or keyframe and `InputError` for bad options; events
@@ -337,6 +360,8 @@ def replay(
             "final": {"keyframe": "final", "file": "keyframes.xml", "qpos": final},
         }
     )
+    if hold_check:
+        report["holds"] = _finite(_holds(scene, poses))
     total_s = time.perf_counter() - started
     timings = {
         "read_s": read_s,
@@ -356,7 +381,10 @@ def replay(
         )
         (folder / "keyframes.xml").write_text(
             keyframes_xml(
-                scene.model, poses, comment=f"poses replayed from {file_name} on {scene.name}"
+                scene.model,
+                poses,
+                comment=f"poses replayed from {file_name} on {scene.name}",
+                scene=scene,
             ),
             encoding="utf-8",
         )

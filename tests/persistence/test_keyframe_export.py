@@ -95,13 +95,26 @@ def test_scene_file_loads_from_another_directory(
     assert model.nq == scene.model.nq and model.nu == scene.model.nu
 
 
-def test_position_servo_controls_are_written() -> None:
+def test_holding_controls_are_written() -> None:
+    from squidgets3d.holding import holding_controls
+    from squidgets3d.replay import position_controls
+
     scene = axe_scene()
     poses = _poses(scene)
     model = mujoco.MjModel.from_xml_string(scene_with_keyframes_xml(scene, poses))
     assert model.nu > 0
-    hinge = int(model.actuator_trnid[0, 0])
-    assert model.key_ctrl[1, 0] == poses[1][1][int(model.jnt_qposadr[hinge])]
+    for i, (_, q, *_) in enumerate(poses):  # bit for bit: the numbers round-trip
+        np.testing.assert_array_equal(model.key_ctrl[i], holding_controls(scene, q))
+    # the servo targets shifted by the static torques: not the joint values alone
+    targets = position_controls(scene.model, np.asarray(poses[1][1]))
+    assert targets is not None and np.max(np.abs(model.key_ctrl[1] - targets)) > 0.01
+    # keyframes_xml without a scene (a model alone) writes the targets alone
+    from squidgets3d.replay import keyframes_xml, read_keyframes
+
+    text = keyframes_xml(scene.model, poses)
+    ctrl = text.split("<key ")[2].split(' ctrl="')[1].split('"')[0]
+    np.testing.assert_array_equal([float(v) for v in ctrl.split()], targets)
+    assert read_keyframes(text, scene.model)[1][0] == poses[1][0]
 
 
 def test_non_unit_quaternions_are_normalised_by_mujoco() -> None:
