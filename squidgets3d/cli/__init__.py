@@ -23,6 +23,7 @@ _SUBCOMMANDS: tuple[str, ...] = (
     "vr_cmd",
     "replay_cmd",
     "session_cmd",
+    "export_cmd",
 )
 
 
