@@ -31,6 +31,7 @@ XML = SCENE_DIR / "axe_chopper.xml"
 OUT = SCENE_DIR / "axe_chopper_keyframes.xml"
 
 HARD = 1000.0
+AXE_FIRST_GUESS = (0.45, -0.1, 0.05, 0.7071068, 0.0, 0.7071068, 0.0)  # pos [m], quat (w, x, y, z)
 SOLE_CLEARANCE = 0.0003  # [m] feet rest this far above the ground: touching, never inside
 
 
@@ -336,6 +337,10 @@ def main() -> None:
     model = mujoco.MjModel.from_xml_path(str(XML))
     keys: dict[str, np.ndarray] = {}
     start = model.qpos0.copy()
+    # the first guess for the axe: where it lay on the ground when the keys were authored
+    # (qpos0 now holds it between the hands), so the keys come out as they were
+    axe = int(model.jnt_qposadr[model.joint("axe_root").id])
+    start[axe : axe + 7] = AXE_FIRST_GUESS
     for spec in SPECS:
         q = solve(model, spec, start)
         keys[spec.name] = q

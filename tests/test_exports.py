@@ -128,7 +128,11 @@ def test_usd_through_mujoco_usd(tmp_path: Path) -> None:
         pytest.skip("usd-core (pxr) is not installed: the error says how to get it")
     from pxr import Usd
 
-    assert main(["export", "--keyframe", "stance", "--usd", str(tmp_path)]) == 0
+    args = ["export", "--keyframe", "stance", "--keyframe", "raise", "--usd", str(tmp_path)]
+    assert main(args) == 0
     (path,) = sorted(tmp_path.rglob("*.usda"))
     stage = Usd.Stage.Open(str(path))
-    assert stage.GetPseudoRoot().GetAllChildren()
+    assert stage.GetEndTimeCode() == 2.0  # one time sample per pose
+    names = {prim.GetName() for prim in stage.Traverse()}
+    for geom in ("left_foot", "axe_head", "axe_handle"):
+        assert any(n.startswith(f"Mesh_{geom}_id") for n in names), geom

@@ -112,3 +112,19 @@ def test_replay_cli_reports_holds(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert holds[0]["pose"] == "start" and all(h["held"] for h in holds)
     assert main(["replay", str(rec), "--out", str(out), "--no-pictures", "--no-hold-check"]) == 0
     assert "holds" not in json.loads((out / "report.json").read_text())
+
+
+def test_qpos0_is_a_standing_pose_the_viewer_can_start_from() -> None:
+    # `python -m mujoco.viewer` starts at qpos0 with zero controls: no warning, no fall
+    model = mujoco.MjModel.from_xml_path(str(AXE_XML))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    pelvis = model.body("pelvis").id
+    start = data.xpos[pelvis].copy()
+    for _ in range(round(2.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    assert all(w.number == 0 for w in data.warning)
+    assert np.all(np.isfinite(data.qpos))
+    assert np.linalg.norm(data.xpos[pelvis] - start) < 0.02  # measured 1.1 cm
+    grips = np.abs(data.efc_pos[: data.ne]).max()
+    assert grips < 0.01  # the handle between the hands: 5 cm at qpos0, 5 mm after 2 s

@@ -250,7 +250,11 @@
     </body>
 
     <!-- The axe: a free body (handle along its z, blade toward its x), ~2.3 kg in all. -->
-    <body name="axe" pos="0.45 -0.1 0.05" quat="0.7071068 0 0.7071068 0">
+    <!-- At qpos0 (every hinge 0: standing, arms at the sides) the handle runs between the
+         hands, blade forward, each grip 5 cm from its hand: the grips close in a few
+         steps and the character stands (no pose of the axe satisfies both grips with the
+         arms at zero). The keyframes set the axe where they want it. -->
+    <body name="axe" pos="0 0.19 0.815" quat="0.7071068 0.7071068 0 0">
       <freejoint name="axe_root"/>
       <geom name="axe_handle" type="capsule" fromto="0 0 0.0  0 0 0.745" size="0.016" mass="0.7"
             material="hickory"/>

@@ -27,15 +27,16 @@ def usd_available() -> bool:
 def write_usd(
     scene: Scene, qposes: Sequence[np.ndarray], folder: str | os.PathLike[str], name: str
 ) -> Path:
-    """Write `folder/<name>/frames/<name>.usd[a]` (what `mujoco.usd.exporter.USDExporter`
-    makes) with one time sample per pose; returns the USD file's path."""
+    """Write `folder/<name>/frames/frame_<n>.usda` (what `mujoco.usd.exporter.USDExporter`
+    makes, with its assets beside it) with one time sample per pose; returns its path."""
     if not usd_available():
         raise InputError("USD export needs usd-core for mujoco.usd: pip install 'squidgets3d[usd]'")
     from mujoco.usd.exporter import USDExporter
 
     out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
     exporter = USDExporter(
-        model=scene.model, output_directory_name=name, output_directory_root=str(out)
+        model=scene.model, output_directory=name, output_directory_root=str(out), verbose=False
     )
     data = mujoco.MjData(scene.model)
     for q in qposes:
