@@ -13,7 +13,11 @@ PUBLIC = {
         "Stroke", "StrokeBuilder", "solve_curve_fit", "SolveResult", "DragSolver",
         "plausibility", "PlausibilityReport",
     ],
-    "scenes": ["available", "load", "load_mjcf", "Scene", "SquidgetDefinition", "SceneError"],
+    "scenes": ["available", "load", "load_mjcf", "Scene", "SquidgetDefinition", "SceneError",
+               "describe_definition", "apply_sidecar", "read_sidecar", "sidecar_beside"],
+    "squidgets3d.exporting": ["gltf_bytes", "body_poses", "pose_frames", "write_frames",
+                              "write_video", "write_usd", "usd_available"],
+    "squidgets3d.holding": ["holding_controls", "hold_check", "HoldCheck"],
     "vr": ["read_recording", "iter_recording", "RecordingWriter"],
 }  # fmt: skip
 
