@@ -99,6 +99,9 @@ def test_replay_demo_and_session_export_on_an_mjcf(model: Path, tmp_path: Path) 
     )
     report = json.loads((out / "report.json").read_text())
     assert [(e["kind"], e["curve"]) for e in report["edits"]] == [("one_stroke", "rig:right_arm")]
+    # the humanoid's motors cannot hold the edited pose with constant controls: it says so
+    (edit,) = report["edits"]
+    assert edit["hold"]["held"] is False and edit["hold"]["max_drift"] > 0.5
     # a recording `vr --mjcf` made names its file: replay needs no --mjcf
     named = _recording(tmp_path / "named.jsonl", {"mjcf": str(model)})
     again = tmp_path / "again"

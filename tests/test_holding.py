@@ -110,6 +110,10 @@ def test_replay_cli_reports_holds(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert "3 of 3 poses held within 2 cm" in capsys.readouterr().out
     holds = json.loads((out / "report.json").read_text())["holds"]
     assert holds[0]["pose"] == "start" and all(h["held"] for h in holds)
+    report = json.loads((out / "report.json").read_text())
+    moved = [e for e in report["edits"] if e["moved"]]
+    assert moved and all(e["hold"]["held"] and e["hold"]["max_drift"] < 0.02 for e in moved)
+    assert all(e["hold"]["pose"] == e["keyframe"] for e in moved)
     assert main(["replay", str(rec), "--out", str(out), "--no-pictures", "--no-hold-check"]) == 0
     assert "holds" not in json.loads((out / "report.json").read_text())
 

@@ -362,6 +362,9 @@ def replay(
     )
     if hold_check:
         report["holds"] = _finite(_holds(scene, poses))
+        by_pose = {h["pose"]: h for h in report["holds"]}
+        for entry in report["edits"]:  # each edit's record says whether its pose holds
+            entry["hold"] = by_pose.get(entry.get("keyframe") or "")
     total_s = time.perf_counter() - started
     timings = {
         "read_s": read_s,
