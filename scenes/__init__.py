@@ -23,6 +23,7 @@ from scenes._registry import MjcfSource as MjcfSource  # noqa: E402
 from scenes._registry import available as available  # noqa: E402
 from scenes._registry import load as load  # noqa: E402
 from scenes._registry import load_mjcf as load_mjcf  # noqa: E402
+from scenes._registry import mjcf_file as mjcf_file  # noqa: E402
 from scenes._scene import JointInfo as JointInfo  # noqa: E402
 from scenes._scene import Scene as Scene  # noqa: E402
 from scenes._sidecar import SIDECAR_FORMAT as SIDECAR_FORMAT  # noqa: E402

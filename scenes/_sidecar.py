@@ -17,7 +17,7 @@ optional except `format` and `version`; docs/scenes.md, "Sidecar"):
 Rig curves, constraints and canvases are written as in a scene definition file. Every name
 is checked against the model first; an unknown one is a `SceneLoadError` naming the file,
 the field and the closest names the model has. The merged definition then goes through the
-scene-definition reader (`parse_definition`), so it obeys exactly the rules a bundled
+scene-definition reader (`definition_from_json`), so it obeys exactly the rules a bundled
 scene's `squidgets.json` does.
 """
 
@@ -26,16 +26,17 @@ from __future__ import annotations
 import difflib
 import json
 import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import mujoco
 
+from scenes import json_fields as fields
+from scenes import strict_json
 from scenes._definition import FORMAT as DEFINITION_FORMAT
 from scenes._definition import VERSION as DEFINITION_VERSION
-from scenes._definition import SquidgetDefinition, parse_definition
+from scenes._definition import SquidgetDefinition, definition_from_json
 from scenes.errors import SceneLoadError
 
 SIDECAR_FORMAT = "squidgets3d-sidecar"
@@ -81,9 +82,9 @@ def read_sidecar(path: str | os.PathLike[str]) -> dict[str, Any]:
     """The JSON object of a sidecar file, its format and version checked."""
     where = str(path)
     try:
-        raw = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise SceneLoadError(f"{where}: cannot read sidecar: {exc}") from exc
+        raw = strict_json.read_file(Path(path))
+    except strict_json.StrictJSONError as exc:
+        raise SceneLoadError(f"{where}: cannot read sidecar: {strict_json.describe(exc)}") from None
     return _checked(raw, where)
 
 
@@ -328,15 +329,11 @@ def apply_sidecar(
 
 def _parse(doc: Mapping[str, Any], model: mujoco.MjModel, where: str) -> SquidgetDefinition:
     """The merged definition through the scene-definition reader; its messages name the
-    sidecar (with the merged document's field) instead of a temporary file."""
-    with tempfile.TemporaryDirectory(prefix="squidgets3d-sidecar-") as folder:
-        path = Path(folder) / "definition.json"
-        path.write_text(json.dumps(doc), encoding="utf-8")
-        try:
-            return parse_definition(path, model)
-        except SceneLoadError as exc:
-            message = str(exc).replace(str(path), f"{where} (merged with the derived definition)")
-            raise SceneLoadError(message) from None
+    sidecar (and the merged document's field)."""
+    try:
+        return definition_from_json(json.loads(json.dumps(doc)), model)
+    except fields.FieldError as exc:
+        raise SceneLoadError(f"{where} (merged with the derived definition): {exc}") from None
 
 
 def sidecar_for(

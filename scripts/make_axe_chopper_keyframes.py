@@ -26,6 +26,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
+from squidgets3d.atomic_write import atomic_write_text
+
 SCENE_DIR = Path(__file__).resolve().parents[1] / "scenes" / "axe_chopper"
 XML = SCENE_DIR / "axe_chopper.xml"
 OUT = SCENE_DIR / "axe_chopper_keyframes.xml"
@@ -321,7 +323,7 @@ def write_keyframes(
         ctext = " ".join(f"{v:.9g}" for v in ctrl)
         lines.append(f'    <key name="{name}" qpos="{qtext}"\n         ctrl="{ctext}"/>')
     lines += ["  </keyframe>", "</mujoco>", ""]
-    OUT.write_text("\n".join(lines))
+    atomic_write_text(OUT, "\n".join(lines))
 
 
 def main() -> None:
@@ -333,7 +335,7 @@ def main() -> None:
         write_keyframes(model, keys, holding_ctrl(keys))
         print(f"wrote the holding controls of {', '.join(keys)} into {OUT}")
         return
-    OUT.write_text("<mujoco><keyframe/></mujoco>\n")
+    atomic_write_text(OUT, "<mujoco><keyframe/></mujoco>\n")
     model = mujoco.MjModel.from_xml_path(str(XML))
     keys: dict[str, np.ndarray] = {}
     start = model.qpos0.copy()

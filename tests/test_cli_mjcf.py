@@ -113,8 +113,10 @@ def test_replay_demo_and_session_export_on_an_mjcf(model: Path, tmp_path: Path) 
     assert (demo / "report.json").is_file()
     session = out / "session.json"
     keys = tmp_path / "keys"
-    assert main(["session", "export", str(session), "--out", str(keys)]) == 0
-    assert main(["session", "export", str(session), "--mjcf", str(model), "--out", str(keys)]) == 0
+    # the session names a model outside its folder: refused unless given on the command line
+    assert main(["session", "export", str(session), "--out", str(keys)]) == 2
+    args = ["session", "export", str(session), "--mjcf", str(model), "--out", str(keys)]
+    assert main([*args, "--sidecar", str(model.with_name("humanoid.squidgets.json"))]) == 0
     # the standalone file holds exactly the exported key (the humanoid's <size nkey="5"> goes)
     assert (keys / "poses_keyframes.xml").read_text().count("<key ") == 1
     assert scenes.load_mjcf(keys / "poses_scene.xml").model.nkey == 1

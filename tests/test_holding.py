@@ -98,7 +98,8 @@ def test_a_pose_that_cannot_be_held_is_reported_with_its_drift(
     from squidgets3d.engine import Session
 
     Session(scene, abstraction=False).save(session)
-    assert main(["session", "export", str(session), "--out", str(tmp_path / "keys")]) == 0
+    args = ["session", "export", str(session), "--mjcf", str(HUMANOID)]
+    assert main([*args, "--out", str(tmp_path / "keys")]) == 0
     out = capsys.readouterr().out
     assert "  current: does not hold 2 s: drift " in out
 

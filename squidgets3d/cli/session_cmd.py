@@ -28,12 +28,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     verbs = p.add_subparsers(dest="verb", metavar="VERB", required=True)
     info = verbs.add_parser("info", help="scene, pose, canvases, bookmarks, chains, history")
     info.add_argument("file", type=Path, help="the session file")
-    _add_mjcf(info)
+    _mjcf_option(info)
     info.set_defaults(func=run_info)
     export = verbs.add_parser("export", help="poses and chains as MJCF keyframes")
     export.add_argument("file", type=Path, help="the session file")
-    _add_mjcf(export)
     export.add_argument("--out", type=Path, default=Path("out/session"), help="output folder")
+    _mjcf_option(export)
     export.add_argument(
         "--steps",
         type=int,
@@ -50,19 +50,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     export.set_defaults(func=run_export)
     render = verbs.add_parser("render", help="a picture of the current pose with the board")
     render.add_argument("file", type=Path, help="the session file")
-    _add_mjcf(render)
     render.add_argument("--out", type=Path, default=Path("session.png"), help="PNG to write")
     render.add_argument("--size", type=image_size, default=(1280, 960), help="WxH pixels")
+    _mjcf_option(render)
     render.set_defaults(func=run_render)
 
 
-def _add_mjcf(parser: argparse.ArgumentParser) -> None:
+def _mjcf_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--mjcf",
         type=Path,
+        default=None,
         metavar="FILE",
-        help="the session's scene from this MJCF file (default: the file or registered scene "
-        "the session names); its joints must be the session's",
+        help=(
+            "the MJCF file of the session's scene, instead of the file's own `mjcf` (which "
+            "must lie under the session file's folder or be a registered scene's)"
+        ),
     )
     parser.add_argument(
         "--sidecar",
@@ -72,18 +75,20 @@ def _add_mjcf(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _open(path: Path, args: argparse.Namespace):  # type: ignore[no-untyped-def]
+def _open(  # type: ignore[no-untyped-def]
+    path: Path, mjcf: Path | None = None, sidecar: Path | None = None
+):
     """The saved session's scene and a Session holding it (read and checked first)."""
     import scenes
     from squidgets3d.engine import Session
-    from squidgets3d.persistence import read_session_file
+    from squidgets3d.persistence import read_session_file, resolve_mjcf
 
     saved = read_session_file(path)
-    mjcf = args.mjcf if args.mjcf is not None else saved.mjcf
-    if args.sidecar is not None and mjcf is None:
+    source = resolve_mjcf(saved, path, override=mjcf)
+    if sidecar is not None and not source:
         raise scenes.SceneValueError("--sidecar goes with --mjcf FILE (or a session of one)")
-    if mjcf:
-        scene = scenes.load_mjcf(mjcf, saved.scene, sidecar=args.sidecar)
+    if source:
+        scene = scenes.load_mjcf(source, saved.scene, sidecar=sidecar)
     else:
         scene = scenes.load(saved.scene)
     session = Session(scene, abstraction=False)
@@ -92,7 +97,7 @@ def _open(path: Path, args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 
 def run_info(args: argparse.Namespace) -> int:
-    saved, session = _open(args.file, args)
+    saved, session = _open(args.file, args.mjcf, args.sidecar)
     board = session.board
     print(f"{args.file}: scene {saved.scene}, workflow {saved.workflow}, nq {saved.nq}")
     print(
@@ -122,7 +127,7 @@ def run_info(args: argparse.Namespace) -> int:
 def run_export(args: argparse.Namespace) -> int:
     from squidgets3d.replay._keyframes import write_keyframe_files
 
-    _, session = _open(args.file, args)
+    _, session = _open(args.file, args.mjcf, args.sidecar)
     scene, board = session.scene, session.board
     poses = [("current", session.qpos), *((b.name, b.qpos) for b in board.bookmarks)]
     keys, standalone = write_keyframe_files(
@@ -155,7 +160,7 @@ def run_render(args: argparse.Namespace) -> int:
     from squidgets3d.bookmarks import board_overlays
     from squidgets3d.rendering import render_image, save_png
 
-    _, session = _open(args.file, args)
+    _, session = _open(args.file, args.mjcf, args.sidecar)
     image = render_image(session.scene, size=args.size, overlays=board_overlays(session.board))
     print(f"picture: {save_png(image, args.out)}")
     return 0

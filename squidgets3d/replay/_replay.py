@@ -23,6 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 import scenes
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
@@ -67,6 +68,11 @@ class ReplayResult:
             f"  edits: {s['edits']}, converged {s['converged']}, plausible {s['plausible']}"
             + (f"; {len(r['input_errors'])} bad events skipped" if r["input_errors"] else ""),
         ]
+        if r["recording"]["truncated"]:
+            lines.append(
+                f"  dropped a torn last line ({r['recording']['dropped_bytes']} bytes without a "
+                "newline: the recorder stopped mid-write)"
+            )
         holds = r.get("holds") or []
         if holds:
             bad = [h for h in holds if not h["held"]]
@@ -332,6 +338,7 @@ def replay(
                 "profile": rec.header.profile,
                 "events": len(rec.events),
                 "truncated": rec.truncated,
+                "dropped_bytes": rec.dropped_bytes,
                 "keyframe": keyframe if isinstance(keyframe, str) else None,
             },
             "options": {
@@ -378,18 +385,18 @@ def replay(
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
         text = json.dumps(report, indent=1, sort_keys=True, allow_nan=False) + "\n"
-        (folder / "report.json").write_text(text, encoding="utf-8")
-        (folder / "timings.json").write_text(
-            json.dumps(_finite(timings), indent=1, sort_keys=True) + "\n", encoding="utf-8"
+        atomic_write_text(folder / "report.json", text)
+        atomic_write_text(
+            folder / "timings.json", json.dumps(_finite(timings), indent=1, sort_keys=True) + "\n"
         )
-        (folder / "keyframes.xml").write_text(
+        atomic_write_text(
+            folder / "keyframes.xml",
             keyframes_xml(
                 scene.model,
                 poses,
                 comment=f"poses replayed from {file_name} on {scene.name}",
                 scene=scene,
             ),
-            encoding="utf-8",
         )
         session.save(folder / "session.json")
         files = ["report.json", "timings.json", "keyframes.xml", "session.json", *files]

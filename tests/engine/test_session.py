@@ -15,7 +15,13 @@ import numpy as np
 import pytest
 
 import scenes
-from squidgets3d.engine import DEFAULT_BUTTON_ACTIONS, EditRecord, History, Session
+from squidgets3d.engine import (
+    DEFAULT_BUTTON_ACTIONS,
+    EditRecord,
+    History,
+    Session,
+    visible_curves,
+)
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
 from squidgets3d.solve import solve_curve_fit
@@ -99,12 +105,19 @@ def test_one_stroke_selects_and_fits() -> None:
     # the matched vertices land within a millimetre or so of the stroke: 0.2 mm measured
     assert np.abs(curve_points(session, "rig:axe_handle") - target).max() < 2 * MM
     assert not np.allclose(now, target, atol=2e-2)
-    # alternates lie on other parts of the scene than the pick and each other
-    bodies = {c.name: set(c.bodies.tolist()) for c in session.curves}
-    seen = set(bodies["rig:axe_handle"])
-    for name, _ in record.alternates:
-        assert not bodies[name] & seen, name
-        seen |= bodies[name]
+    # chosen by the solved edit: the pick's solved curve lies on the stroke, closer than
+    # any alternative's; alternatives are other curves, each a different edit
+    sel = record.selection
+    assert sel is not None and sel.curve == "rig:axe_handle"
+    assert sel.score < 2 * MM and set(sel.joints) >= {"right_elbow", "left_elbow"}
+    assert sel.attributes == ("right_arm", "left_arm", "spine", "axe")
+    assert sel.targets.shape == (sel.vertices.size, 3) and 0.0 < sel.coverage <= 1.0
+    names = [name for name, _ in sel.alternatives]
+    assert names == [name for name, _ in record.alternates][: len(names)]
+    assert "rig:axe_handle" not in names and len(set(names)) == len(names)
+    scores = [score for _, score in sel.alternatives]
+    assert scores == sorted(scores) and all(score > sel.score for score in scores)
+    assert record.alternates  # next candidate has somewhere to go (unsolved matches too)
 
 
 def test_axe_outlines_move_like_the_axe_handle() -> None:
@@ -193,7 +206,10 @@ def test_toggle_constraint_changes_the_solve() -> None:
     assert np.abs(target - now).max() > 0.03
     outcomes = {}
     for toggled in (False, True):
-        session = new_session()
+        # rig curves only: the toggle's effect on the solve, not on which curve is picked
+        # (with the grips on, an arm outline that lies nearer the stroke may win)
+        scene.reset()
+        session = Session(scene, abstraction=False)
         if toggled:
             session.feed(ActionEvent(time=0.05, action="toggle_constraint", argument="grips"))
         (record,) = session.feed_all(stroke_events(dense(target), 0.1))
@@ -378,3 +394,30 @@ def test_a_derived_scene_without_rig_curves_selects_its_abstraction_curves() -> 
     assert record.solve is not None and record.solve.fit_error < 0.6 * 0.02
     with pytest.raises(InputError, match="need at least one"):
         Session(scene, abstraction=False)  # nothing would ever be selectable
+
+
+def test_feed_refuses_a_repeated_time_within_a_stroke_as_recordings_do() -> None:
+    session = new_session(abstraction=False)
+    _, target = handle_points()
+    events = stroke_events(dense(target), 1.0)
+    session.feed_all(events[:5])
+    with pytest.raises(InputError, match="repeated within a stroke"):
+        session.feed(events[4])  # the same time again: a recording could not hold it
+    records = session.feed_all(events[5:])  # the session went on unchanged
+    assert [(r.kind, r.curve) for r in records] == [("one_stroke", "rig:axe_handle")]
+
+
+def test_visible_curves_are_what_the_session_selects_from() -> None:
+    session = new_session()
+    session.feed_all(stroke_events(dense(handle_points()[1]), 0.1))
+    scene = scenes.load("axe_chopper")
+    shown = visible_curves(scene, EYE)
+    assert [c.name for c in shown] == [c.name for c in session.curves]
+    by_name = {c.name: c for c in shown}
+    # the scene's names for each attribute set: authored on rig curves, derived on outlines
+    assert by_name["rig:right_arm"].attributes == ("right_arm",)
+    assert by_name["rig:axe_handle"].attributes == ("right_arm", "left_arm", "spine", "axe")
+    hand = next(c for c in shown if c.name.startswith("silhouette:right_hand:"))
+    assert hand.attributes == ("right_arm",)
+    axe = next(c for c in shown if c.name.startswith("silhouette:axe:"))
+    assert set(axe.attributes) == {"spine", "right_arm", "left_arm", "axe"}

@@ -136,7 +136,7 @@ def test_cli_scenes_shows_the_sidecar(tmp_path: Path, capsys: pytest.CaptureFixt
                     "add": [{"name": "c", "attributes": ["spine"], "points": [{"body": "torso"}]}]
                 }
             },
-            "(merged with the derived definition): rig_curves[5]: a rig curve needs at least 2",
+            "(merged with the derived definition): field 'rig_curves[5].points': expected 2 to",
         ),
     ],
 )
