@@ -55,8 +55,10 @@ def run(args: argparse.Namespace) -> int:
         keys = [(n, float(i), q) for i, (n, _, q) in enumerate(keys)]
     names = ", ".join(k[0] or "-" for k in keys)
     if args.gltf:
+        from squidgets3d.atomic_write import atomic_write_bytes
+
         args.gltf.parent.mkdir(parents=True, exist_ok=True)
-        args.gltf.write_bytes(gltf_bytes(scene, [k[2] for k in keys], [k[1] for k in keys]))
+        atomic_write_bytes(args.gltf, gltf_bytes(scene, [k[2] for k in keys], [k[1] for k in keys]))
         print(f"glTF: {args.gltf} ({len(keys)} poses: {names})")
     if args.frames or args.video:
         poses = pose_frames(scene.model, keys, args.fps)

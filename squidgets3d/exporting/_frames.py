@@ -88,8 +88,9 @@ def write_video(
         raise InputError(f"mp4 export: width and height must be even, got {size[0]}x{size[1]}")
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
+    partial = out.with_name(f".{out.stem}.partial{out.suffix or '.mp4'}")  # then renamed
     writer = imageio_ffmpeg.write_frames(
-        str(out), size, fps=fps, codec="libx264", pix_fmt_out="yuv420p", macro_block_size=1
+        str(partial), size, fps=fps, codec="libx264", pix_fmt_out="yuv420p", macro_block_size=1
     )
     writer.send(None)
     try:
@@ -97,4 +98,5 @@ def write_video(
             writer.send(np.ascontiguousarray(image))
     finally:
         writer.close()
+    os.replace(partial, out)  # a finished file or none: never a truncated one
     return out
