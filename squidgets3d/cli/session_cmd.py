@@ -67,9 +67,17 @@ def _mjcf_option(parser: argparse.ArgumentParser) -> None:
             "must lie under the session file's folder or be a registered scene's)"
         ),
     )
+    parser.add_argument(
+        "--sidecar",
+        type=Path,
+        metavar="FILE",
+        help="the sidecar to apply (default: the MJCF's <stem>.squidgets.json if any)",
+    )
 
 
-def _open(path: Path, mjcf: Path | None = None):  # type: ignore[no-untyped-def]
+def _open(  # type: ignore[no-untyped-def]
+    path: Path, mjcf: Path | None = None, sidecar: Path | None = None
+):
     """The saved session's scene and a Session holding it (read and checked first)."""
     import scenes
     from squidgets3d.engine import Session
@@ -77,14 +85,19 @@ def _open(path: Path, mjcf: Path | None = None):  # type: ignore[no-untyped-def]
 
     saved = read_session_file(path)
     source = resolve_mjcf(saved, path, override=mjcf)
-    scene = scenes.load_mjcf(source, saved.scene) if source else scenes.load(saved.scene)
+    if sidecar is not None and not source:
+        raise scenes.SceneValueError("--sidecar goes with --mjcf FILE (or a session of one)")
+    if source:
+        scene = scenes.load_mjcf(source, saved.scene, sidecar=sidecar)
+    else:
+        scene = scenes.load(saved.scene)
     session = Session(scene, abstraction=False)
     session.load(path)
     return saved, session
 
 
 def run_info(args: argparse.Namespace) -> int:
-    saved, session = _open(args.file, args.mjcf)
+    saved, session = _open(args.file, args.mjcf, args.sidecar)
     board = session.board
     print(f"{args.file}: scene {saved.scene}, workflow {saved.workflow}, nq {saved.nq}")
     print(
@@ -114,13 +127,17 @@ def run_info(args: argparse.Namespace) -> int:
 def run_export(args: argparse.Namespace) -> int:
     from squidgets3d.replay._keyframes import write_keyframe_files
 
-    _, session = _open(args.file, args.mjcf)
+    _, session = _open(args.file, args.mjcf, args.sidecar)
     scene, board = session.scene, session.board
     poses = [("current", session.qpos), *((b.name, b.qpos) for b in board.bookmarks)]
     keys, standalone = write_keyframe_files(
         scene, poses, args.out, "poses", comment=f"poses of {args.file.name}"
     )
     print(f"poses: {keys} ({len(poses)} keys; standalone: {standalone})")
+    from squidgets3d.holding import hold_check
+
+    for name, q in poses:  # what a simulation of the key with its ctrl does
+        print(f"  {name}: {hold_check(scene, q).summary()}")
     for chain in board.chains:
         sequence = session.chain_sequence(
             chain.name, per_segment=args.steps, duration=args.duration
@@ -143,7 +160,7 @@ def run_render(args: argparse.Namespace) -> int:
     from squidgets3d.bookmarks import board_overlays
     from squidgets3d.rendering import render_image, save_png
 
-    _, session = _open(args.file, args.mjcf)
+    _, session = _open(args.file, args.mjcf, args.sidecar)
     image = render_image(session.scene, size=args.size, overlays=board_overlays(session.board))
     print(f"picture: {save_png(image, args.out)}")
     return 0

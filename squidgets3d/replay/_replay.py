@@ -73,6 +73,19 @@ class ReplayResult:
                 f"  dropped a torn last line ({r['recording']['dropped_bytes']} bytes without a "
                 "newline: the recorder stopped mid-write)"
             )
+        holds = r.get("holds") or []
+        if holds:
+            bad = [h for h in holds if not h["held"]]
+            lines.append(
+                f"  hold {holds[0]['seconds']:g} s under mj_step with the keyframes' ctrl: "
+                f"{len(holds) - len(bad)} of {len(holds)} poses held within "
+                f"{holds[0]['tolerance'] * 100:g} cm"
+            )
+            for h in bad:
+                drift = "unstable" if h["max_drift"] is None else f"{h['max_drift'] * 100:.1f} cm"
+                lines.append(
+                    f"  pose {h['pose']} cannot be held: drift {drift} ({h['worst_body']})"
+                )
         for e in r["edits"]:
             if e["kind"] not in EDIT_KINDS and e["kind"] not in ("select", "nothing_selected"):
                 lines.append(f"  t={e['time']:.2f}s {e['kind']:<16} {e['subject'] or '-'}")
@@ -177,6 +190,31 @@ def _selection_entry(sel: SelectionReport) -> dict[str, Any]:
     }
 
 
+def _holds(scene: scenes.Scene, poses: list[tuple[str, np.ndarray]]) -> list[dict[str, Any]]:
+    from squidgets3d.holding import hold_check
+
+    return [{"pose": name, **hold_check(scene, q).to_dict()} for name, q in poses]
+
+
+def _scene_of(
+    rec: Recording,
+    mjcf: str | os.PathLike[str] | None,
+    sidecar: str | os.PathLike[str] | None,
+) -> scenes.Scene:
+    """The scene to replay `rec` on: `mjcf` (with `sidecar`), else the header meta's
+    `mjcf` (and `sidecar`), else the registered scene the header names."""
+    if mjcf is None and sidecar is not None:
+        raise InputError("sidecar: goes with mjcf (an MJCF file to replay on)")
+    meta = rec.header.meta
+    if mjcf is None and isinstance(meta.get("mjcf"), str):
+        mjcf = str(meta["mjcf"])
+        side = meta.get("sidecar")
+        sidecar = str(side) if isinstance(side, str) else None
+    if mjcf is not None:
+        return scenes.load_mjcf(mjcf, rec.header.scene, sidecar=sidecar)
+    return scenes.load(rec.header.scene)
+
+
 def replay(
     recording: str | os.PathLike[str] | Recording,
     *,
@@ -186,6 +224,9 @@ def replay(
     hold_seconds: float = 0.0,
     progress: bool | None = None,
     name: str | None = None,
+    mjcf: str | os.PathLike[str] | None = None,
+    sidecar: str | os.PathLike[str] | None = None,
+    hold_check: bool = False,
 ) -> ReplayResult:
     """Replay a recording (a path, or a `Recording` already read) through a `Session`.
 
@@ -195,7 +236,13 @@ def replay(
     hold_seconds: [s] simulated hold in each plausibility report (0: none). progress: a
     tqdm bar on stderr (None: only when stderr is a terminal and the recording has at least
     `PROGRESS_MIN_EVENTS` events). name: the recording's name in the report (default: the
-    file's base name). The scene starts at the header's `meta["keyframe"]` when that is a
+    file's base name). mjcf / sidecar: replay on this MJCF file (and sidecar) instead of the
+    header's registered scene; by default a recording whose header `meta` names an `mjcf`
+    (what `squidgets3d vr --mjcf` records) is replayed on that file (and its `sidecar`).
+    hold_check: run `squidgets3d.holding.hold_check` (2 s of `mj_step` with the holding
+    controls `keyframes.xml` carries) on every pose `keyframes.xml` holds, into the
+    report's `holds` (and the summary names each pose that does not hold, with its drift).
+    The scene starts at the header's `meta["keyframe"]` when that is a
     string, else at its default keyframe. Raises `RecordingError` for a bad recording,
     `SceneError` for an unknown scene or keyframe and `InputError` for bad options; events
     the engine rejects are skipped and listed in the report's `input_errors`.
@@ -209,12 +256,12 @@ def replay(
         rec, file_name = read_recording(recording), name or Path(recording).name
     read_s = time.perf_counter() - started
     keyframe = rec.header.meta.get("keyframe")
-    scene = scenes.load(rec.header.scene)
+    scene = _scene_of(rec, mjcf, sidecar)
     if isinstance(keyframe, str):
         scene.reset(keyframe)  # an unknown keyframe raises SceneError, listing the known ones
     session = Session(scene, workflow=workflow or "one_stroke", hold_seconds=hold_seconds)
     folder = Path(out) if out is not None else None
-    painter = scenes.load(rec.header.scene) if folder is not None and pictures else None
+    painter = _scene_of(rec, mjcf, sidecar) if folder is not None and pictures else None
     start = scene.qpos
     edits: list[dict[str, Any]] = []
     poses: list[tuple[str, np.ndarray]] = []
@@ -341,6 +388,11 @@ def replay(
             "final": {"keyframe": "final", "file": "keyframes.xml", "qpos": final},
         }
     )
+    if hold_check:
+        report["holds"] = _finite(_holds(scene, poses))
+        by_pose = {h["pose"]: h for h in report["holds"]}
+        for entry in report["edits"]:  # each edit's record says whether its pose holds
+            entry["hold"] = by_pose.get(entry.get("keyframe") or "")
     total_s = time.perf_counter() - started
     timings = {
         "read_s": read_s,
@@ -361,7 +413,10 @@ def replay(
         atomic_write_text(
             folder / "keyframes.xml",
             keyframes_xml(
-                scene.model, poses, comment=f"poses replayed from {file_name} on {scene.name}"
+                scene.model,
+                poses,
+                comment=f"poses replayed from {file_name} on {scene.name}",
+                scene=scene,
             ),
         )
         session.save(folder / "session.json")
