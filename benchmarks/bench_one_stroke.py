@@ -129,6 +129,7 @@ def _row(trial: EditTrial, outcomes: dict[str, Outcome]) -> dict:
         "seed": trial.seed,
         "intended": trial.intended,
         "move": trial.move,
+        "partial": trial.partial,
         **{
             f"{m}.{k}": getattr(o, k)
             for m, o in outcomes.items()
@@ -212,16 +213,27 @@ def main() -> int:
         for band in SIZE_BANDS:
             sel = [r for r in rows if r["scene"] == name and r["band"] == band]
             report += [table(sel, f"{name}, {band}"), ""]
+    whole = [r for r in rows if not r["partial"]]
+    part = [r for r in rows if r["partial"]]
     report += [
         table(rows, "all scenes and bands pooled"),
+        "",
+        table(whole, "strokes over the whole curve (ends cut or overshot)"),
+        "",
+        table(part, "strokes over 40-70 % of the curve"),
         "",
         "## Latency (stroke end to record)",
         "",
     ]
     report += [f"- {latency(rows, m)}" for m in METHODS]
     text = "\n".join(report) + "\n"
-    print()
-    print(table(rows, "all scenes and bands pooled"))
+    for rows_of, title in (
+        (whole, "strokes over the whole curve"),
+        (part, "strokes over 40-70 % of the curve"),
+        (rows, "all scenes and bands pooled"),
+    ):
+        print()
+        print(table(rows_of, title))
     for m in METHODS:
         print(latency(rows, m))
     print(f"{len(rows)} trials in {time.perf_counter() - started:.0f} s")

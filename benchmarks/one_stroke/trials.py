@@ -12,9 +12,10 @@ change and draws the moved curve as a mid-air stroke:
    a solve of the curve-fit problem the editor runs;
 3. the move is the RMS displacement of the curve's points; trials are drawn until the move
    falls in the requested band;
-4. the stroke follows the moved curve with the participants' real noise (CHI 2017 mid-air
-   strokes: tremor, wobble larger in depth, a depth offset, size error, hooks, uneven
-   sampling, duplicate samples) plus ends cut short or overshooting, from the eye.
+4. the stroke follows the moved curve (a quarter of the strokes only a contiguous 40-70 %
+   of it) with the participants' real noise (CHI 2017 mid-air strokes: tremor, wobble
+   larger in depth, a depth offset, size error, hooks, uneven sampling, duplicate samples)
+   plus ends cut short or overshooting, from the eye.
 """
 
 from __future__ import annotations
@@ -33,6 +34,9 @@ from squidgets3d.curves import SquidgetCurve
 from squidgets3d.polyline import arc_length_params, points_at_arc_length, polyline_length
 
 SIZE_BANDS: dict[str, tuple[float, float]] = {"4-10 cm": (0.04, 0.10), "10-25 cm": (0.10, 0.25)}
+# Share of strokes drawn over only part of the curve meant (the rest cut short or overshot
+# at the ends); a selection that assumed whole-curve strokes would pay for it here.
+PARTIAL_SHARE = 0.25
 FEASIBLE_TOL = 1e-3  # [m | rad] a projected target violating a constraint by more is dropped
 
 
@@ -52,6 +56,7 @@ class EditTrial:
     move: float  # [m] RMS displacement of the intended curve's points
     eye: np.ndarray
     stroke: np.ndarray
+    partial: bool = False  # drawn over only part of the curve
 
 
 def world_points(scene: Scene, qpos: np.ndarray, curve: SquidgetCurve) -> np.ndarray:
@@ -160,6 +165,15 @@ def _trimmed(path: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return inner
 
 
+def _part(path: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A contiguous 40-70 % of the path by arc length: a stroke over part of a curve."""
+    s = arc_length_params(path)
+    share = rng.uniform(0.4, 0.7)
+    lo = rng.uniform(0.0, 1.0 - share) * s[-1]
+    at = np.linspace(lo, lo + share * s[-1], max(8, int(path.shape[0] * share) + 2))
+    return points_at_arc_length(path, at, params=s)
+
+
 def plausible_eye(scene: Scene, centre: np.ndarray, base_eye: np.ndarray, rng) -> np.ndarray:
     """An eye a standing person could have: around the scene's default eye, turned up to
     25 degrees about the vertical through `centre`, 0.8-1.2 times as far, at 1.5-1.8 m."""
@@ -202,7 +216,8 @@ def make_trial(
         move = float(np.sqrt(np.mean(np.sum((target - start) ** 2, axis=1))))
         if not lo <= move < hi:
             continue
-        path = _trimmed(target, rng)
+        partial = bool(rng.random() < PARTIAL_SHARE)  # over part of the curve only
+        path = _part(target, rng) if partial else _trimmed(target, rng)
         depth = path.mean(axis=0) - eye
         stroke = draw_stroke(noise, path, depth, rng)
         return EditTrial(
@@ -217,5 +232,6 @@ def make_trial(
             move=move,
             eye=eye,
             stroke=stroke,
+            partial=partial,
         )
     return None

@@ -80,11 +80,13 @@ class Editor(Protocol):
         *,
         disabled_constraints: frozenset[str] = frozenset(),
         max_iters: int | None = None,
+        start: np.ndarray | None = None,
     ) -> EditOutcome:
         """qpos: (nq,) start pose; points: (v,) vertex indices of `curve`; targets: (v, 3)
         [m] world frame; max_iters: a cap on the solve's iterations below the editor's own
-        (a quick trial solve, to rank candidate edits). Must not change `scene`'s pose.
-        Returns the new pose and a report."""
+        (a quick trial solve, to rank candidate edits); start: (nq,) where the iterations
+        begin, when not at `qpos` (continuing a trial solve; the edit is still from `qpos`).
+        Must not change `scene`'s pose. Returns the new pose and a report."""
         ...
 
     def start_drag(
@@ -173,6 +175,7 @@ class ConstrainedEditor:
         *,
         disabled_constraints: frozenset[str] = frozenset(),
         max_iters: int | None = None,
+        start: np.ndarray | None = None,
     ) -> EditOutcome:
         """See `Editor.edit`."""
         iters = self.max_iters if max_iters is None else max(1, min(int(max_iters), self.max_iters))
@@ -186,6 +189,7 @@ class ConstrainedEditor:
             q0=qpos,
             max_iters=iters,
             tol=self.tol,
+            start=start,
         )
         return EditOutcome.from_result(result, self.solver)
 

@@ -46,6 +46,7 @@ from squidgets3d.engine._synthesis import (
     hypothesis_targets,
     plausible_candidates,
     reaches,
+    synthesis_rank,
     synthesis_score,
 )
 from squidgets3d.engine._targets import vertex_targets
@@ -114,7 +115,7 @@ def _likeliest(trials: list[_Synthesis]) -> _Synthesis:
 
 
 def _rank(t: _Synthesis) -> tuple[float, int]:
-    return (t.score, t.match.index)
+    return (synthesis_rank(t.score, t.match.coverage), t.match.index)
 
 
 def _rebased(m: CurveMatch, world: np.ndarray, closed: bool) -> CurveMatch:
@@ -763,12 +764,28 @@ class Session(BookmarkSteps, DragSteps):
         if points.shape[0] < 2:
             return trial
         targets = closest_points_on_polyline(points, solved)[0]
-        return self._solved("refined", trial.match, trial.vertices, targets, points, before, None)
+        return self._solved(
+            "refined",
+            trial.match,
+            trial.vertices,
+            targets,
+            points,
+            before,
+            None,
+            start=trial.outcome.qpos,
+        )
 
     def _finished(self, trial: _Synthesis, points: np.ndarray, before: np.ndarray) -> _Synthesis:
-        """The trial's edit solved to convergence (the editor's own iteration limit)."""
+        """The trial's edit solved to convergence, continuing from where it stopped."""
         return self._solved(
-            trial.label, trial.match, trial.vertices, trial.targets, points, before, None
+            trial.label,
+            trial.match,
+            trial.vertices,
+            trial.targets,
+            points,
+            before,
+            None,
+            start=trial.outcome.qpos,
         )
 
     def _solved(
@@ -782,6 +799,7 @@ class Session(BookmarkSteps, DragSteps):
         max_iters: int | None,
         *,
         disabled: frozenset[str] | None = None,
+        start: np.ndarray | None = None,
     ) -> _Synthesis:
         curve = self.curves[m.index]
         outcome = self.editor.edit(
@@ -792,6 +810,7 @@ class Session(BookmarkSteps, DragSteps):
             targets,
             disabled_constraints=self.disabled_constraints if disabled is None else disabled,
             max_iters=max_iters,
+            start=start,
         )
         self._scratch.qpos[:] = outcome.qpos
         mujoco.mj_kinematics(self.model, self._scratch)

@@ -20,8 +20,9 @@ Hypotheses for one candidate (`correspondence_hypotheses`):
 
 The score (`synthesis_score`, metres): the mean of the stroke's distance to the solved curve
 (is the stroke explained?) and the claimed vertices' distance to the stroke (does the
-claimed part lie on it?), plus the worst constraint violation. A stroke is rejected only
-when no hypothesis gets near it (`reaches`), relative to the stroke's size.
+claimed part lie on it?), plus the worst constraint violation. The choice minimises the
+score plus a small cost for the part of the curve left out (`synthesis_rank`). A stroke is
+rejected only when no hypothesis gets near it (`reaches`), relative to the stroke's size.
 """
 
 from __future__ import annotations
@@ -50,6 +51,13 @@ FULL_COVERAGE = 0.9
 # benchmark trials (bench_one_stroke, 4 scenes); farther ones do not look like the stroke
 # (an axe handle bent onto a stroke drawn along the arm may fit it, but was not meant).
 ENERGY_SPREAD = 3.0
+# [m] what leaving a whole curve out of a correspondence costs in the choice. Straight
+# outline pieces (the axe head's edges) fit a stroke alike; a part of a longer one fits a
+# short stroke as well as the whole of the one meant. bench_one_stroke (128 trials, a
+# quarter over part of a curve only), 0 / 0.01 / 0.02: exact 80 / 82 / 84 %, fit 55 / 62 /
+# 62 %; on the partial strokes the fit stays 43 % (the exact pick drops from 82 to 71 %:
+# a shorter piece of the same body, the same pose).
+COVERAGE_PENALTY = 0.01
 # A stroke is reached when the best solved curve lies, on average, within this share of
 # the stroke's length of it (and never needs to be closer than REACH_FLOOR [m]): mid-air
 # strokes of a curve that was reached lie about 1-2 cm off it (depth offset, size error);
@@ -143,6 +151,13 @@ def synthesis_score(
     else:
         on_stroke = float(np.linalg.norm(solved[claimed] - stroke[0], axis=1).min())
     return 0.5 * (explained + on_stroke) + max(float(violation), 0.0)
+
+
+def synthesis_rank(score: float, coverage: float) -> float:
+    """[m] what the choice minimises: the score, plus COVERAGE_PENALTY for the share of the
+    curve the correspondence leaves out (an edit that accounts for all of a curve explains
+    the stroke better than one that moves only part of a longer one onto it)."""
+    return score + COVERAGE_PENALTY * (1.0 - min(max(coverage, 0.0), 1.0))
 
 
 def reaches(score: float, stroke: np.ndarray) -> bool:
