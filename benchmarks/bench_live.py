@@ -43,8 +43,8 @@ from live_session_cli import (  # noqa: E402
 
 import scenes  # noqa: E402
 from squidgets3d.engine import Session  # noqa: E402
+from squidgets3d.overlays import StrokeShadow, snapshot  # noqa: E402
 from vr import read_recording  # noqa: E402
-from vr._live_overlays import StrokeShadow, snapshot  # noqa: E402
 from vr.monado import MonadoService, find_monado, run_python_in_runtime  # noqa: E402
 from vr.monado_remote import RemoteDriverClient  # noqa: E402
 
@@ -109,8 +109,8 @@ def offscreen_frames(frames: int, eye: int) -> list[float]:
     """Two offscreen renders (the eyes) of the scene with the same overlays, per frame, with
     the headset's render flags (no shadows, reflections or skybox)."""
     from squidgets3d.events import HeadSample, Pose
+    from squidgets3d.overlays import add_overlay
     from squidgets3d.rendering import SceneRenderer
-    from vr._live_overlays import add_overlay
 
     scene = scenes.load("axe_chopper")
     session = Session(scene)

@@ -9,7 +9,7 @@ set -euo pipefail
 REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$REPO_ROOT"
 PYTHON="${PYTHON:-python3}"
-APT_PACKAGES=(libegl1 libgl1 libgl1-mesa-dri libegl-mesa0 libosmesa6 libusb-1.0-0 xvfb)  # xvfb: GLX headset tests
+APT_PACKAGES=(libegl1 libgl1 libgl1-mesa-dri libegl-mesa0 libosmesa6 libusb-1.0-0 xvfb xdotool)  # xvfb: GLX headset and desktop window tests; xdotool: real X input for the desktop tests
 
 step() { printf '==> %s\n' "$*"; }
 fail() { printf 'setup failed: %s\n' "$*" >&2; exit 1; }

@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 import xr
 
-from vr._live_overlays import FrameContent, StrokeShadow, add_overlay, snapshot
+from squidgets3d.overlays import FrameContent, StrokeShadow, add_overlay, snapshot
 from vr._xr_session import describe, quietly
 from vr.coordinates import StagePlacement
 from vr.errors import RuntimeLost, VRError

@@ -8,7 +8,7 @@ budget is used up or the runtime goes away:
   object to `squidgets3d.engine.Session.feed`: replaying the recording runs exactly what the
   live session ran;
 - with the headset view (default), renders the scene once per eye on the main thread with the
-  overlays drawn in (`vr._live_overlays`): input runs on its own thread, so a slow frame never
+  overlays drawn in (`squidgets3d.overlays`): input runs on its own thread, so a slow frame never
   lowers the input rate and a slow solve never drops a frame. One lock guards the engine;
   each frame copies the pose and the overlays under it and renders from its own `MjData`;
 - `headless=True` reads input only (`XR_MND_headless`, no graphics binding).

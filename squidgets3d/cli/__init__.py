@@ -21,6 +21,7 @@ _SUBCOMMANDS: tuple[str, ...] = (
     "curves_cmd",
     "match_cmd",
     "vr_cmd",
+    "desktop_cmd",
     "replay_cmd",
     "session_cmd",
     "export_cmd",

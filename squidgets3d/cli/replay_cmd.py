@@ -61,11 +61,42 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default="auto",
         help="progress bar on stderr (auto: on a terminal, for long recordings)",
     )
+    p.add_argument(
+        "--watch",
+        action="store_true",
+        help="play the recording back in a desktop window at its recorded speed instead "
+        "(the camera follows the recorded head; space pauses, Q quits; needs a display)",
+    )
+    p.add_argument(
+        "--speed", type=float, default=1.0, help="with --watch: playback speed (default 1)"
+    )
+    p.add_argument(
+        "--exit-at-end", action="store_true", help="with --watch: close after the last event"
+    )
     p.set_defaults(func=run)
+
+
+def _watch(args: argparse.Namespace) -> int:
+    from squidgets3d.desktop import watch_recording
+    from squidgets3d.errors import InputError
+
+    if not (args.speed > 0 and args.speed < 1000):
+        raise InputError(f"--speed: expected a factor in (0, 1000), got {args.speed}")
+    summary = watch_recording(args.recording, speed=args.speed, exit_at_end=args.exit_at_end)
+    last = next((r for r in reversed(summary.records) if r.curve), None)
+    print(
+        f"watched {summary.recording}: {summary.fed}/{summary.events} events, "
+        f"{len(summary.records)} records, {summary.frames} frames"
+        + (f"; last curve {last.curve} ({last.kind})" if last is not None else "")
+    )
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
     from squidgets3d.replay import replay
+
+    if args.watch:
+        return _watch(args)
 
     result = replay(
         args.recording,

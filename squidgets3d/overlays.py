@@ -1,8 +1,10 @@
-"""What the headset draws over the scene in a live session, taken from the engine's state.
+"""What a live view (the headset, the desktop window) draws over the scene, from the engine.
 
 `FrameContent` is one frame's snapshot: the pose, the overlays (tubes in the world, drawn into
 MuJoCo's scene with `squidgets3d.rendering`) and the status panel's lines. `snapshot` builds it
-from a `Session` and the stroke being drawn; the caller holds the engine's lock meanwhile.
+from a `Session` and the stroke being drawn (the caller holds the engine's lock, if any,
+meanwhile); `add_overlay` puts one overlay into a `mujoco.MjvScene` as cheaply as software
+GL allows.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from __future__ import annotations
 import itertools
 import logging
 import threading
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 import mujoco
@@ -85,17 +87,23 @@ def snapshot(
     *,
     show_curves: bool = True,
     frame_note: str = "",
+    kinds: Collection[str] | None = None,
 ) -> FrameContent:
     """The frame content of `session` now, with the strokes of `shadow` if given (call with
-    the engine's lock held)."""
+    the engine's lock held). `kinds`: the curve kinds drawn ("abstraction", "rig",
+    "bookmark": the board); None draws every kind. The live match, the selection and its
+    alternates are drawn whatever `kinds` says."""
     feedback = session.feedback
     by_name: Mapping[str, SquidgetCurve] = {c.name: c for c in session.curves}
     overlays: list[Overlay] = []
     if show_curves:
         # canvases, bookmarks and chain paths (with the ring where the chain stands)
-        overlays.extend(board_overlays(session.board))
+        if kinds is None or "bookmark" in kinds:
+            overlays.extend(board_overlays(session.board))
         for curve in session.curves:
             if curve.kind == "bookmark":  # drawn with the board above
+                continue
+            if kinds is not None and curve.kind not in kinds:
                 continue
             colour = COLOURS.get(curve.kind, COLOURS["abstraction"])
             overlays.append(

@@ -1,0 +1,532 @@
+"""The desktop session: the frame loop that turns the window's input into engine events.
+
+`DesktopApp` owns a `Session` (the engine's defaults, as in live VR), a `RecordingWriter`
+(format v1, crash-safe: every event is written before the engine sees it), the window, the
+camera and the stroke lifter. Each frame: read the window's input, turn it into events
+(mouse samples lifted to 3D, the camera as the head, keys as actions), write each event and
+feed the very same object to `Session.feed`, then draw. Replaying the recording
+(`squidgets3d replay FILE`) therefore runs exactly what the window ran. The engine runs on
+the frame's thread: a one-stroke edit (matching and the constrained solve, tens of ms)
+delays the frame in which the button is released, nothing else.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from scenes import Scene
+from squidgets3d.desktop._camera import CameraController, head_pose
+from squidgets3d.desktop._input import (
+    ENGINE_COMMANDS,
+    Command,
+    EventClock,
+    MouseHand,
+    action_events,
+    command_for_key,
+    head_sample,
+    help_lines,
+)
+from squidgets3d.desktop._lift import StrokeLifter, ViewFrame, nearest_to_ray, on_view_plane
+from squidgets3d.desktop._pick import moving_bodies, surface_hit
+from squidgets3d.desktop._view import SceneView
+from squidgets3d.desktop._window import (
+    CursorMove,
+    DesktopWindow,
+    KeyPress,
+    MouseButton,
+    Scroll,
+    WindowInput,
+)
+from squidgets3d.engine import EditRecord, Session
+from squidgets3d.errors import InputError
+from squidgets3d.events import ControllerSample, InputEvent, Pose
+from squidgets3d.overlays import FrameContent, StrokeShadow, snapshot
+from squidgets3d.rendering import CameraSpec, default_camera
+from vr.recording import RecordingHeader, RecordingWriter
+
+logger = logging.getLogger(__name__)
+
+DEVICE = "desktop mouse"
+PROFILE = "desktop"
+CURVE_KINDS = ("abstraction", "rig", "bookmark")
+
+
+def percentiles(values: list[float], qs: tuple[float, ...] = (50, 95, 99)) -> list[float]:
+    """The `qs` percentiles of `values` (nan each when there are none)."""
+    if not values:
+        return [math.nan for _ in qs]
+    return [float(v) for v in np.percentile(np.asarray(values, dtype=float), qs)]
+
+
+@dataclass
+class DesktopSummary:
+    """What a desktop session did: frame_times and edit_latencies [s] (button release to the
+    edit applied), the records, the files written."""
+
+    recording: Path
+    session_file: Path | None = None
+    events: int = 0
+    frames: int = 0
+    frame_times: list[float] = field(default_factory=list)
+    edit_latencies: list[float] = field(default_factory=list)
+    records: list[EditRecord] = field(default_factory=list)
+    gl_errors: list[int] = field(default_factory=list)
+    exported: list[Path] = field(default_factory=list)
+    final_qpos: np.ndarray | None = None
+
+    def to_json(self) -> dict[str, object]:
+        f50, f95, f99 = percentiles(self.frame_times)
+        l50, l95, l99 = percentiles(self.edit_latencies)
+        return {
+            "recording": str(self.recording),
+            "session_file": None if self.session_file is None else str(self.session_file),
+            "events": self.events,
+            "frames": self.frames,
+            "frame_time_p50": f50,
+            "frame_time_p95": f95,
+            "frame_time_p99": f99,
+            "edit_latency_p50": l50,
+            "edit_latency_p95": l95,
+            "edit_latency_p99": l99,
+            "records": [{"time": r.time, "kind": r.kind, "curve": r.curve} for r in self.records],
+            "gl_errors": self.gl_errors,
+            "exported": [str(p) for p in self.exported],
+            "final_qpos": None if self.final_qpos is None else self.final_qpos.tolist(),
+        }
+
+
+class DesktopApp:
+    """One interactive desktop session on `scene` (see the module docstring).
+
+    Args:
+        scene: the loaded scene (its pose is edited in place by the session).
+        scene_name: what the recording's header names (a registered scene's name).
+        recording: the recording to write (refused if it exists).
+        window: an unopened `DesktopWindow` (opened by `run`).
+        session: the engine (default: `Session(scene)`, autosaving next to the recording).
+        camera: the starting view (default: `default_camera(scene)`, the engine's default eye).
+        meta: extra header metadata.
+        state_file: a JSON file rewritten (atomically) as the session changes: camera, view
+            frame, selection, records, pose, frames; for scripts and tests.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        scene_name: str,
+        recording: Path,
+        window: DesktopWindow,
+        *,
+        session: Session | None = None,
+        camera: CameraSpec | None = None,
+        meta: dict[str, object] | None = None,
+        state_file: Path | None = None,
+    ) -> None:
+        self.scene = scene
+        self.session = session if session is not None else Session(scene)
+        self.window = window
+        self.home = camera if camera is not None else default_camera(scene)
+        self.camera = CameraController(scene.model, self.home)
+        self.view = SceneView(scene.model)
+        self.lifter = StrokeLifter()
+        self.hand = MouseHand()
+        self.shadow = StrokeShadow(self.session.hands)
+        self.clock = EventClock()
+        self.accept = moving_bodies(scene.model)
+        self.kinds: set[str] = set(CURVE_KINDS)
+        self.show_help = False
+        self.message = ""
+        self.keyframe_index = 0
+        self.saved_poses: list[tuple[str, np.ndarray]] = []
+        self.state_file = state_file
+        self.summary = DesktopSummary(recording=Path(recording))
+        self.summary.session_file = self.session.autosave
+        self._camera_drag: str | None = None
+        self._cursor = (0.0, 0.0)
+        self._head_changes = -1
+        self._drag_anchor: np.ndarray | None = None
+        self._frame_view: ViewFrame | None = None
+        self._stop = False
+        self._state_written = ""
+        header_meta: dict[str, object] = {
+            "source": "squidgets3d desktop",
+            "window": list(window.size),
+            "camera": _camera_json(self.home),
+            **(meta or {}),
+        }
+        Path(recording).parent.mkdir(parents=True, exist_ok=True)
+        self.writer = RecordingWriter(
+            recording,
+            RecordingHeader(scene=scene_name, profile=PROFILE, device=DEVICE, meta=header_meta),
+        )
+
+    # ------------------------------------------------------------------ events
+    def emit(self, event: InputEvent) -> list[EditRecord]:
+        """Feed `event` to the session and write the same object to the recording.
+
+        An event the engine refuses (`InputError`: it changed nothing, e.g. a bookmark
+        canvas with nothing selected) is shown on the status line and not recorded, so the
+        recording replays to the same session; anything else is recorded before it is
+        raised, so the recording holds what led to a failure."""
+        try:
+            records = self.session.feed(event)
+        except InputError as exc:
+            self.message = f"refused: {exc}"
+            return []
+        except BaseException:
+            self._write(event)
+            raise
+        self._write(event)
+        self.summary.records.extend(records)
+        for record in records:
+            logger.info("edit: %s %s", record.kind, record.curve)
+        return records
+
+    def _write(self, event: InputEvent) -> None:
+        self.writer.write(event)
+        self.summary.events += 1
+        self.shadow.feed(event)
+
+    def stop(self) -> None:
+        """End the loop after this frame (signal handlers call this)."""
+        self._stop = True
+
+    def _rel(self, x: float, y: float) -> tuple[float, float]:
+        w, h = self.window.window_size()
+        return x / max(1, w), 1.0 - y / max(1, h)
+
+    def _pose_at(self, x: float, y: float) -> Pose:
+        """The lifted 3D sample under window point (x, y), oriented like the camera."""
+        view = self._current_view()
+        relx, rely = self._rel(x, y)
+        aspect = view.aspect
+        if self.hand.mode == "drag" and self._drag_anchor is not None:
+            origin, direction = view.ray(relx, rely)
+            point = on_view_plane(origin, direction, view.forward, self._drag_anchor)
+        else:
+            hit = surface_hit(
+                self.scene.model,
+                self.session.data,
+                self.view.option,
+                self.view.scene,
+                aspect,
+                relx,
+                rely,
+                self.accept,
+            )
+            point = self.lifter.lift(
+                view,
+                relx,
+                rely,
+                hit=hit,
+                curves=self._curves_world(),
+                fallback=np.asarray(self.camera.spec.lookat),
+            )
+        return Pose(point, head_pose(view.eye, view.forward, view.up).orientation)
+
+    def _curves_world(self, selected_only: bool = False) -> list[np.ndarray]:
+        """World points (n_i, 3) of the selectable curves (or of the selected one)."""
+        session = self.session
+        wanted = session.feedback.selected
+        return [
+            c.world_points(session.data)
+            for c in session.curves
+            if not selected_only or c.name == wanted
+        ]
+
+    def _current_view(self) -> ViewFrame:
+        if self._frame_view is None:
+            self.view.update(self.session.data, self.camera.camera)
+            self._frame_view = self.view.frame(self.window.framebuffer())
+        return self._frame_view
+
+    def handle(self, raw: WindowInput) -> None:
+        """One input from the window: a stroke sample, a camera motion or a key."""
+        if isinstance(raw, CursorMove):
+            px, py = self._cursor
+            self._cursor = (raw.x, raw.y)
+            if self._camera_drag is not None:
+                height = max(1, self.window.window_size()[1])
+                self.camera.move(
+                    self._camera_drag,  # type: ignore[arg-type]
+                    (raw.x - px) / height,
+                    (raw.y - py) / height,
+                )
+                self._frame_view = None
+            elif self.hand.held:
+                t = self.clock.stamp("right", self.clock.since_start(raw.time))
+                sample = self.hand.move(t, self._pose_at(raw.x, raw.y))
+                if sample is not None:
+                    self.emit(sample)
+        elif isinstance(raw, MouseButton):
+            self._button(raw)
+        elif isinstance(raw, Scroll):
+            if not self.hand.held:
+                self.camera.zoom(raw.steps)
+                self._frame_view = None
+        elif isinstance(raw, KeyPress):
+            command = command_for_key(raw.name, ctrl=raw.ctrl, shift=raw.shift)
+            if command is not None:
+                self.command(command, self.clock.since_start(raw.time))
+
+    def _button(self, raw: MouseButton) -> None:
+        t_rel = self.clock.since_start(raw.time)
+        if raw.button == "left":
+            if raw.pressed and not self.hand.held and self._camera_drag is None:
+                mode = "drag" if raw.ctrl else "stroke"
+                self.lifter.begin()
+                self._drag_anchor = None
+                if mode == "drag":
+                    self._drag_anchor = self._grab_point(*self._cursor)
+                t = self.clock.stamp("right", t_rel)
+                self.emit(self.hand.press(t, self._pose_at(*self._cursor), mode))
+            elif not raw.pressed and self.hand.held:
+                t = self.clock.stamp("right", t_rel)
+                sample = self.hand.release(t)
+                if sample is not None:
+                    before = len(self.summary.records)
+                    self.emit(sample)
+                    if len(self.summary.records) > before:
+                        self.summary.edit_latencies.append(time.perf_counter() - raw.time)
+            return
+        if raw.pressed and self._camera_drag is None and not self.hand.held:
+            if raw.button == "middle" or (raw.shift and raw.button == "right"):
+                self._camera_drag = "pan"
+            else:
+                self._camera_drag = "rotate_horizontal" if raw.shift else "rotate"
+        elif not raw.pressed:
+            self._camera_drag = None
+
+    def _grab_point(self, x: float, y: float) -> np.ndarray:
+        """Where a drag takes hold: the surface under the cursor, else the selected curve's
+        point nearest to the ray, else the look-at point; the drag moves on the view plane
+        through it."""
+        view = self._current_view()
+        relx, rely = self._rel(x, y)
+        hit = surface_hit(
+            self.scene.model,
+            self.session.data,
+            self.view.option,
+            self.view.scene,
+            view.aspect,
+            relx,
+            rely,
+            self.accept,
+        )
+        if hit is not None:
+            return hit
+        origin, direction = view.ray(relx, rely)
+        selected = self._curves_world(selected_only=True)
+        near = nearest_to_ray(origin, direction, selected[0]) if selected else None
+        return near if near is not None else np.asarray(self.camera.spec.lookat, dtype=float)
+
+    def command(self, command: Command, at: float) -> None:
+        """A key's command: engine commands become recorded actions; the rest is the view."""
+        session = self.session
+        if command in ENGINE_COMMANDS:
+            if self.hand.held:
+                return  # no mode switch mid-stroke
+            names = [c.name for c in session.board.canvases]
+            keyframes = list(self.scene.keyframe_names)
+            events = action_events(
+                command,
+                self.clock.stamp("action", at),
+                workflow=session.workflow,
+                canvases=names,
+                keyframes=keyframes,
+                keyframe_index=self.keyframe_index,
+            )
+            if command == "next_keyframe":
+                self.keyframe_index += 1
+            for event in events:
+                self.emit(event)
+            self.message = command.replace("_", " ")
+            return
+        if command in ("toggle_abstraction", "toggle_rig", "toggle_board"):
+            kind = {"toggle_abstraction": "abstraction", "toggle_rig": "rig"}.get(
+                command, "bookmark"
+            )
+            self.kinds ^= {kind}
+            self.message = f"{kind} curves {'shown' if kind in self.kinds else 'hidden'}"
+        elif command == "reset_camera":
+            self.camera.reset()
+            self._frame_view = None
+        elif command == "help":
+            self.show_help = not self.show_help
+        elif command == "save_keyframe":
+            self.saved_poses.append((f"desktop_{len(self.saved_poses) + 1}", session.qpos))
+            path = self._write_keyframes()
+            self.message = f"keyframe saved: {path.name}"
+        elif command == "export":
+            paths = self.export()
+            self.message = f"exported: {', '.join(p.name for p in paths)}"
+        elif command == "quit":
+            self._stop = True
+
+    def _stem(self) -> Path:
+        rec = self.summary.recording
+        return rec.with_name(rec.name.removesuffix(".jsonl"))
+
+    def _write_keyframes(self) -> Path:
+        from squidgets3d.replay import keyframes_xml, write_scene_with_keyframes
+
+        stem = self._stem()
+        poses = list(self.saved_poses) or [("desktop_now", self.session.qpos)]
+        comment = f"poses saved in the desktop session {self.summary.recording.name}"
+        keys = stem.with_name(stem.name + "_keyframes.xml")
+        keys.write_text(keyframes_xml(self.scene.model, poses, comment=comment), encoding="utf-8")
+        scene_file = stem.with_name(stem.name + "_scene.xml")
+        write_scene_with_keyframes(self.scene, poses, scene_file, comment=comment)
+        for path in (keys, scene_file):
+            if path not in self.summary.exported:
+                self.summary.exported.append(path)
+        return keys
+
+    def export(self) -> list[Path]:
+        """Write the session file and the kept poses (and the pose now) as MJCF keyframes."""
+        session_file = self.session.autosave or self._stem().with_name(
+            self._stem().name + ".session.json"
+        )
+        self.session.save(session_file)
+        self.summary.session_file = session_file
+        now = ("desktop_now", self.session.qpos)
+        kept = self.saved_poses
+        self.saved_poses = [*kept, now]
+        try:
+            keys = self._write_keyframes()
+        finally:
+            self.saved_poses = kept
+        return [session_file, keys]
+
+    # ------------------------------------------------------------------ frames
+    def _head(self) -> None:
+        """The camera as the head: one sample whenever it has moved and is at rest (not
+        while a camera drag or a stroke is in progress: the curves follow the eye then)."""
+        if self.camera.changes == self._head_changes or self._camera_drag or self.hand.held:
+            return
+        view = self._current_view()
+        self._head_changes = self.camera.changes
+        t = self.clock.stamp("head")
+        self.emit(head_sample(t, head_pose(view.eye, view.forward, view.up)))
+
+    def content(self) -> FrameContent:
+        note = ""
+        if self.summary.frame_times:
+            note = f"{1000 * float(np.median(self.summary.frame_times[-30:])):.1f} ms"
+        return snapshot(self.session, self.shadow, frame_note=note, kinds=self.kinds)
+
+    def frame(self) -> None:
+        """Read input, feed the engine, draw one frame."""
+        start = time.perf_counter()
+        self._frame_view = None
+        for raw in self.window.poll():
+            self.handle(raw)
+        self._head()
+        viewport = self.window.framebuffer()
+        self.view.update(self.session.data, self.camera.camera)
+        self._frame_view = self.view.frame(viewport)
+        assert self.window.context is not None
+        self.view.draw(
+            self.window.context,
+            viewport,
+            self.content(),
+            help_text=help_lines() if self.show_help else None,
+            banner=self.message,
+        )
+        self.window.check_gl()
+        self.window.swap()
+        self.summary.frames += 1
+        self.summary.frame_times.append(time.perf_counter() - start)
+        self._write_state()
+
+    def run(self, frames: int | None = None) -> DesktopSummary:
+        """Frames until the window closes, `q`, `stop()` or `frames` frames; then close."""
+        try:
+            self.emit(head_sample(self.clock.stamp("head", 0.0), self._home_head()))
+            self._head_changes = self.camera.changes
+            while not self._stop and not self.window.should_close:
+                if frames is not None and self.summary.frames >= frames:
+                    break
+                self.frame()
+        finally:
+            self.close()
+        return self.summary
+
+    def _home_head(self) -> Pose:
+        view = self._current_view()
+        return head_pose(view.eye, view.forward, view.up)
+
+    def close(self) -> None:
+        if self.hand.held:  # a stroke in progress ends where it is
+            sample = self.hand.release(self.clock.stamp("right"))
+            if isinstance(sample, ControllerSample):
+                self.emit(sample)
+        self.writer.close()
+        self.summary.gl_errors = list(self.window.gl_errors)
+        self.summary.final_qpos = self.session.qpos
+        self._write_state(force=True)
+
+    # ------------------------------------------------------------------ state file
+    def state(self) -> dict[str, object]:
+        """What the window shows now, as JSON (the `state_file`)."""
+        feedback = self.session.feedback
+        view = self._frame_view
+        last = self.summary.records[-1] if self.summary.records else None
+        return {
+            "frames": self.summary.frames,
+            "events": self.summary.events,
+            "window": list(self.window.window_size()) if self.window.context else None,
+            "x11_window": self.window.x11_id,
+            "camera": _camera_json(self.camera.spec),
+            "view": None
+            if view is None
+            else {
+                "eye": view.eye.tolist(),
+                "forward": view.forward.tolist(),
+                "up": view.up.tolist(),
+                "near": view.near,
+                "bottom": view.bottom,
+                "top": view.top,
+                "aspect": view.aspect,
+                "center": view.center,
+            },
+            "workflow": feedback.workflow,
+            "selected": feedback.selected,
+            "alternates": list(feedback.alternates),
+            "live_curve": feedback.live_curve,
+            "records": len(self.summary.records),
+            "last_record": None if last is None else {"kind": last.kind, "curve": last.curve},
+            "qpos": self.session.data.qpos.tolist(),
+            "gl_errors": len(self.window.gl_errors),
+            "kinds": sorted(self.kinds),
+            "help": self.show_help,
+            "closed": self.writer.closed,
+        }
+
+    def _write_state(self, force: bool = False) -> None:
+        if self.state_file is None:
+            return
+        text = json.dumps(self.state())
+        if text == self._state_written and not force:
+            return
+        self._state_written = text
+        tmp = self.state_file.with_name(self.state_file.name + ".tmp")
+        tmp.write_text(text)
+        os.replace(tmp, self.state_file)
+
+
+def _camera_json(spec: CameraSpec) -> dict[str, object]:
+    return {
+        "lookat": list(spec.lookat),
+        "distance": spec.distance,
+        "azimuth": spec.azimuth,
+        "elevation": spec.elevation,
+    }

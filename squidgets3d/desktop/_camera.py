@@ -1,0 +1,94 @@
+"""The desktop camera: a MuJoCo free camera moved like MuJoCo's own viewer moves it.
+
+Right-drag rotates (with shift: about the vertical only), middle-drag or shift+right-drag
+pans, the scroll wheel zooms, `reset` returns to the scene's framing (`default_camera`).
+Motions go through `mujoco.mjv_moveCamera` with the cursor's motion as fractions of the
+window height, as the viewer does. `head_pose` turns a camera frame into the head pose the
+engine gets (`HeadSample`), so the matcher weighs depth error from this eye as in VR.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from squidgets3d.events import Pose
+from squidgets3d.rendering import CameraSpec
+
+CameraMotion = Literal["rotate", "rotate_horizontal", "pan", "pan_horizontal", "zoom"]
+
+_ACTIONS: dict[str, int] = {
+    "rotate": int(mujoco.mjtMouse.mjMOUSE_ROTATE_V),
+    "rotate_horizontal": int(mujoco.mjtMouse.mjMOUSE_ROTATE_H),
+    "pan": int(mujoco.mjtMouse.mjMOUSE_MOVE_V),
+    "pan_horizontal": int(mujoco.mjtMouse.mjMOUSE_MOVE_H),
+    "zoom": int(mujoco.mjtMouse.mjMOUSE_ZOOM),
+}
+ZOOM_PER_SCROLL = 0.05  # fraction of the distance per wheel step (MuJoCo's viewer uses this)
+
+
+def camera_spec(camera: mujoco.MjvCamera) -> CameraSpec:
+    """The free camera's look-at [m], distance [m], azimuth and elevation [deg]."""
+    return CameraSpec(
+        tuple(float(v) for v in camera.lookat),  # type: ignore[arg-type]
+        float(camera.distance),
+        float(camera.azimuth),
+        float(camera.elevation),
+    )
+
+
+def head_pose(eye: npt.ArrayLike, forward: npt.ArrayLike, up: npt.ArrayLike) -> Pose:
+    """The head pose of a camera at `eye` [m] looking along `forward` with `up`: the
+    engine's convention (docs/vr.md) is local +y forward, +z up, +x right."""
+    f = np.asarray(forward, dtype=float)
+    f = f / np.linalg.norm(f)
+    u = np.asarray(up, dtype=float)
+    u = u - f * float(f @ u)
+    u = u / np.linalg.norm(u)
+    r = np.cross(f, u)
+    rotation = np.column_stack([r, f, u])  # columns: local x, y, z in the world
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, rotation.ravel())
+    if quat[0] < 0:
+        quat = -quat
+    return Pose(np.asarray(eye, dtype=float), quat)
+
+
+class CameraController:
+    """Owns the window's `mujoco.MjvCamera` (free) and moves it; `changes` counts motions."""
+
+    def __init__(self, model: mujoco.MjModel, home: CameraSpec) -> None:
+        self.model = model
+        self.home = home
+        self.camera = mujoco.MjvCamera()
+        self.changes = 0
+        self.reset()
+
+    def set(self, spec: CameraSpec) -> None:
+        """Put the camera at `spec`."""
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self.camera.lookat[:] = spec.lookat
+        self.camera.distance = spec.distance
+        self.camera.azimuth = spec.azimuth
+        self.camera.elevation = spec.elevation
+        self.changes += 1
+
+    def reset(self) -> None:
+        """Back to the home view."""
+        self.set(self.home)
+
+    @property
+    def spec(self) -> CameraSpec:
+        return camera_spec(self.camera)
+
+    def move(self, motion: CameraMotion, dx: float, dy: float) -> None:
+        """Apply a cursor motion of (dx, dy) fractions of the window height (y down)."""
+        mujoco.mjv_moveCamera(self.model, _ACTIONS[motion], float(dx), float(dy), self.camera)
+        self.changes += 1
+
+    def zoom(self, steps: float) -> None:
+        """Scroll by `steps` wheel steps (positive: towards the look-at point)."""
+        self.move("zoom", 0.0, -ZOOM_PER_SCROLL * float(steps))

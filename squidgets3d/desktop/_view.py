@@ -1,0 +1,81 @@
+"""One desktop frame drawn: the scene by MuJoCo, the overlays, the status line, the help.
+
+`SceneView` owns the `MjvScene` and `MjvOption` the window renders with; `draw` takes the
+session (pose in its `MjData`), the camera and the frame's content (`squidgets3d.overlays`)
+and renders it into the window's viewport with `mjr_render` and `mjr_overlay`.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from squidgets3d.desktop._lift import ViewFrame
+from squidgets3d.desktop._pick import view_frame
+from squidgets3d.overlays import FrameContent, add_overlay
+
+MAX_GEOMS = 20000
+HINT = ("H", "help")
+
+
+class SceneView:
+    """Renders frames of one model; `shadows` turns on shadows, reflections and the skybox
+    (about 7x the frame time in software GL)."""
+
+    def __init__(self, model: mujoco.MjModel, *, shadows: bool = False) -> None:
+        self.model = model
+        self.option = mujoco.MjvOption()
+        self.scene = mujoco.MjvScene(model, maxgeom=MAX_GEOMS)
+        for flag in (
+            mujoco.mjtRndFlag.mjRND_SHADOW,
+            mujoco.mjtRndFlag.mjRND_REFLECTION,
+            mujoco.mjtRndFlag.mjRND_SKYBOX,
+        ):
+            self.scene.flags[flag] = int(shadows)
+        self.overlays = 0  # overlays drawn in the last frame
+
+    def update(self, data: mujoco.MjData, camera: mujoco.MjvCamera) -> None:
+        """The scene's geoms for `data`'s pose seen from `camera` (no overlays yet)."""
+        mujoco.mjv_updateScene(
+            self.model, data, self.option, None, camera, mujoco.mjtCatBit.mjCAT_ALL, self.scene
+        )
+
+    def frame(self, viewport: mujoco.MjrRect) -> ViewFrame:
+        """The camera of the last `update` as a `ViewFrame` for `viewport`."""
+        return view_frame(self.scene, viewport.width / max(1, viewport.height))
+
+    def draw(
+        self,
+        context: mujoco.MjrContext,
+        viewport: mujoco.MjrRect,
+        content: FrameContent,
+        *,
+        help_text: tuple[str, str] | None = None,
+        banner: str = "",
+    ) -> None:
+        """Render the updated scene with `content`'s overlays and status, and the help."""
+        for overlay in content.overlays:
+            add_overlay(self.scene, overlay)
+        self.overlays = len(content.overlays)
+        mujoco.mjr_render(viewport, self.scene, context)
+        font = mujoco.mjtFont.mjFONT_NORMAL
+        mujoco.mjr_overlay(
+            font,
+            mujoco.mjtGridPos.mjGRID_BOTTOMLEFT,
+            viewport,
+            content.status[0],
+            content.status[1],
+            context,
+        )
+        if help_text is not None:
+            mujoco.mjr_overlay(
+                font, mujoco.mjtGridPos.mjGRID_TOPLEFT, viewport, help_text[0], help_text[1],
+                context,
+            )  # fmt: skip
+        else:
+            mujoco.mjr_overlay(
+                font, mujoco.mjtGridPos.mjGRID_TOPRIGHT, viewport, HINT[0], HINT[1], context
+            )
+        if banner:
+            mujoco.mjr_overlay(
+                font, mujoco.mjtGridPos.mjGRID_BOTTOMRIGHT, viewport, banner, "", context
+            )
