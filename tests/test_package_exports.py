@@ -19,6 +19,15 @@ PUBLIC = {
                               "write_video", "write_usd", "usd_available"],
     "squidgets3d.holding": ["holding_controls", "hold_check", "HoldCheck"],
     "vr": ["read_recording", "iter_recording", "RecordingWriter"],
+    "squidgets3d.desktop": [
+        "DesktopApp", "DesktopWindow", "DisplayUnavailable", "CameraController", "ViewFrame",
+        "StrokeLifter", "lift_sample", "on_view_plane", "nearest_to_ray", "nearest_curve",
+        "surface_hit", "view_frame", "moving_bodies", "command_for_key", "action_events",
+        "help_lines", "KEYS", "EventClock", "MouseHand", "head_pose", "SceneView",
+        "watch_recording",
+    ],
+    "squidgets3d.overlays": ["FrameContent", "StrokeShadow", "snapshot", "status_lines",
+                             "add_overlay"],
 }  # fmt: skip
 
 

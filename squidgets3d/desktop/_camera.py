@@ -27,7 +27,7 @@ _ACTIONS: dict[str, int] = {
     "pan_horizontal": int(mujoco.mjtMouse.mjMOUSE_MOVE_H),
     "zoom": int(mujoco.mjtMouse.mjMOUSE_ZOOM),
 }
-ZOOM_PER_SCROLL = 0.05  # fraction of the distance per wheel step (MuJoCo's viewer uses this)
+ZOOM_PER_SCROLL = 0.05  # mjv_moveCamera motion per wheel step (as in MuJoCo's viewer)
 
 
 def camera_spec(camera: mujoco.MjvCamera) -> CameraSpec:
@@ -85,10 +85,13 @@ class CameraController:
         return camera_spec(self.camera)
 
     def move(self, motion: CameraMotion, dx: float, dy: float) -> None:
-        """Apply a cursor motion of (dx, dy) fractions of the window height (y down)."""
+        """Apply a cursor motion of (dx, dy) fractions of the window height (y down).
+        "rotate_horizontal" keeps the elevation (MuJoCo's free camera would tilt as well)."""
+        if motion == "rotate_horizontal":
+            dy = 0.0
         mujoco.mjv_moveCamera(self.model, _ACTIONS[motion], float(dx), float(dy), self.camera)
         self.changes += 1
 
     def zoom(self, steps: float) -> None:
         """Scroll by `steps` wheel steps (positive: towards the look-at point)."""
-        self.move("zoom", 0.0, -ZOOM_PER_SCROLL * float(steps))
+        self.move("zoom", 0.0, ZOOM_PER_SCROLL * float(steps))

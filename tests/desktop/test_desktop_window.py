@@ -187,3 +187,26 @@ def test_without_a_display_one_clear_line(tmp_path: Path) -> None:
     assert lines[0].startswith("squidgets3d desktop: error: no display"), lines[0]
     assert "Traceback" not in done.stderr
     assert not record.exists()
+
+
+def test_replay_watch_plays_a_recording_in_the_window(xdisplay: str) -> None:
+    path = (
+        Path(scenes.__file__).parent
+        / "axe_chopper"
+        / "recordings"
+        / "one_stroke_axe_onto_log.jsonl"
+    )
+    recording = read_recording(path)
+    session = Session(scenes.load(recording.header.scene))
+    expected = [r for r in session.feed_all(recording.events) if r.curve]
+    env = dict(os.environ, DISPLAY=xdisplay)
+    env.pop("MUJOCO_GL", None)
+    done = subprocess.run(
+        [sys.executable, "-m", "squidgets3d", "replay", str(path), "--watch", "--speed", "4",
+         "--exit-at-end"],
+        env=env, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    n = len(recording.events)
+    assert f": {n}/{n} events" in done.stdout, done.stdout
+    assert f"last curve {expected[-1].curve} ({expected[-1].kind})" in done.stdout, done.stdout
