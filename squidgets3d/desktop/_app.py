@@ -48,7 +48,7 @@ from squidgets3d.desktop._window import (
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import ControllerSample, InputEvent, Pose
-from squidgets3d.overlays import FrameContent, StrokeShadow, snapshot
+from squidgets3d.overlays import FrameContent, StrokeShadow, snapshot, status_lines
 from squidgets3d.rendering import CameraSpec, default_camera
 from vr.recording import RecordingHeader, RecordingWriter
 
@@ -156,6 +156,8 @@ class DesktopApp:
         self._frame_view: ViewFrame | None = None
         self._stop = False
         self._state_written = ""
+        self._engine_content: FrameContent | None = None
+        self._engine_key: tuple[object, ...] = ()
         header_meta: dict[str, object] = {
             "source": "squidgets3d desktop",
             "window": list(window.size),
@@ -418,10 +420,28 @@ class DesktopApp:
         self.emit(head_sample(t, head_pose(view.eye, view.forward, view.up)))
 
     def content(self) -> FrameContent:
+        """This frame's overlays and status. The engine's part (curves, board, live match,
+        selection) is rebuilt only when the session shows something new; the stroke being
+        drawn and the status line every frame."""
+        session = self.session
+        key = (
+            len(session.records),
+            session.feedback,
+            frozenset(self.kinds),
+            session.data.qpos.tobytes(),
+            id(session.board),
+            id(session.curves),
+        )
+        if self._engine_content is None or key != self._engine_key:
+            self._engine_content = snapshot(session, None, kinds=self.kinds)
+            self._engine_key = key
         note = ""
         if self.summary.frame_times:
             note = f"{1000 * float(np.median(self.summary.frame_times[-30:])):.1f} ms"
-        return snapshot(self.session, self.shadow, frame_note=note, kinds=self.kinds)
+        engine = self._engine_content
+        return FrameContent(
+            engine.qpos, engine.overlays + self.shadow.overlays(), status_lines(session, note)
+        )
 
     def frame(self) -> None:
         """Read input, feed the engine, draw one frame."""

@@ -54,38 +54,39 @@ class Key:
 
     @property
     def label(self) -> str:
-        return ("Ctrl+" if self.ctrl else "") + ("Shift+" if self.shift else "") + self.name.upper()
+        name = self.name.upper() if len(self.name) == 1 else self.name.capitalize()
+        return ("Ctrl+" if self.ctrl else "") + ("Shift+" if self.shift else "") + name
 
 
 KEYS: tuple[Key, ...] = (
-    Key("1", "one_stroke", "workflow: one stroke (default; draw over a curve where it goes)"),
-    Key("2", "select_manipulate", "workflow: select, then manipulate"),
-    Key("3", "select_drag", "workflow: select, then Ctrl+left-drag it"),
+    Key("1", "one_stroke", "workflow: one stroke (default)"),
+    Key("2", "select_manipulate", "workflow: select, manipulate"),
+    Key("3", "select_drag", "workflow: select, Ctrl+drag"),
     Key("tab", "cycle_workflow", "next workflow"),
     Key("z", "undo", "undo", ctrl=True),
     Key("backspace", "undo", "undo"),
     Key("y", "redo", "redo", ctrl=True),
     Key("z", "redo", "redo", ctrl=True, shift=True),
-    Key("n", "next_candidate", "next candidate (re-apply with the next-best match)"),
+    Key("n", "next_candidate", "next candidate"),
     Key("escape", "deselect", "deselect"),
-    Key("k", "new_canvas", "bookmark canvas for the selected curve"),
-    Key("v", "toggle_canvases", "show / hide the bookmark canvases"),
-    Key("p", "next_keyframe", "pose: the scene's next keyframe"),
-    Key("a", "toggle_abstraction", "show / hide abstraction curves"),
-    Key("r", "toggle_rig", "show / hide rig curves"),
-    Key("b", "toggle_board", "show / hide bookmarks and canvases"),
-    Key("s", "save_keyframe", "save the pose as an MJCF keyframe"),
-    Key("e", "export", "export: session file and keyframes"),
-    Key("home", "reset_camera", "reset the camera"),
-    Key("h", "help", "this help"),
-    Key("f1", "help", "this help"),
+    Key("k", "new_canvas", "new bookmark canvas"),
+    Key("v", "toggle_canvases", "canvases on / off"),
+    Key("p", "next_keyframe", "next scene keyframe"),
+    Key("a", "toggle_abstraction", "abstraction curves on / off"),
+    Key("r", "toggle_rig", "rig curves on / off"),
+    Key("b", "toggle_board", "bookmarks on / off"),
+    Key("s", "save_keyframe", "save pose (MJCF keyframe)"),
+    Key("e", "export", "export session, keyframes"),
+    Key("home", "reset_camera", "reset camera"),
+    Key("h", "help", "help"),
+    Key("f1", "help", "help"),
     Key("q", "quit", "quit"),
 )
 MOUSE_HELP: tuple[tuple[str, str], ...] = (
-    ("left drag", "draw a stroke (a click: select)"),
-    ("Ctrl+left drag", "drag the selection (select-drag)"),
-    ("right drag", "rotate the camera (Shift: about the vertical)"),
-    ("middle drag", "pan (also Shift+right drag)"),
+    ("left drag", "draw (a click selects)"),
+    ("Ctrl+left drag", "drag the selection"),
+    ("right drag", "rotate (Shift: level)"),
+    ("middle drag", "pan (or Shift+right)"),
     ("scroll", "zoom"),
 )
 ENGINE_COMMANDS: frozenset[str] = frozenset(
@@ -115,10 +116,20 @@ def command_for_key(name: str, *, ctrl: bool = False, shift: bool = False) -> Co
     return None
 
 
-def help_lines() -> tuple[str, str]:
-    """(keys, what they do) for the help overlay, one binding per line."""
-    rows = [*MOUSE_HELP, *((k.label, k.help) for k in KEYS)]
-    return "\n".join(r[0] for r in rows), "\n".join(r[1] for r in rows)
+def help_lines() -> tuple[tuple[str, str], tuple[str, str]]:
+    """The help overlay: (mouse, keys), each (left column, right column) with one line per
+    binding; keys bound to the same command share a line ("Ctrl+Z, Backspace  undo")."""
+    mouse = ("\n".join(r[0] for r in MOUSE_HELP), "\n".join(r[1] for r in MOUSE_HELP))
+    labels: dict[str, list[str]] = {}
+    meaning: dict[str, str] = {}
+    for key in KEYS:
+        labels.setdefault(key.command, []).append(key.label)
+        meaning.setdefault(key.command, key.help)
+    keys = (
+        "\n".join(", ".join(v) for v in labels.values()),
+        "\n".join(meaning[c] for c in labels),
+    )
+    return mouse, keys
 
 
 def action_events(

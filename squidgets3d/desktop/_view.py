@@ -49,10 +49,11 @@ class SceneView:
         viewport: mujoco.MjrRect,
         content: FrameContent,
         *,
-        help_text: tuple[str, str] | None = None,
+        help_text: tuple[tuple[str, str], tuple[str, str]] | None = None,
         banner: str = "",
     ) -> None:
-        """Render the updated scene with `content`'s overlays and status, and the help."""
+        """Render the updated scene with `content`'s overlays and status, and the help
+        (`help_lines()`: mouse, keys) when given."""
         for overlay in content.overlays:
             add_overlay(self.scene, overlay)
         self.overlays = len(content.overlays)
@@ -66,11 +67,14 @@ class SceneView:
             content.status[1],
             context,
         )
-        if help_text is not None:
+        if help_text is not None:  # two panels: one overlay holds a few hundred characters
+            (mouse_keys, mouse_help), (keys, keys_help) = help_text
             mujoco.mjr_overlay(
-                font, mujoco.mjtGridPos.mjGRID_TOPLEFT, viewport, help_text[0], help_text[1],
-                context,
-            )  # fmt: skip
+                font, mujoco.mjtGridPos.mjGRID_TOPLEFT, viewport, mouse_keys, mouse_help, context
+            )
+            mujoco.mjr_overlay(
+                font, mujoco.mjtGridPos.mjGRID_TOPRIGHT, viewport, keys, keys_help, context
+            )
         else:
             mujoco.mjr_overlay(
                 font, mujoco.mjtGridPos.mjGRID_TOPRIGHT, viewport, HINT[0], HINT[1], context

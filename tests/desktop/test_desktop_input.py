@@ -31,10 +31,13 @@ def test_keys_map_to_commands_and_the_help_lists_every_one() -> None:
     assert command_for_key("n", shift=True) == "next_candidate"  # shift alone changes nothing
     assert command_for_key("z") is None  # plain Z is not undo
     assert command_for_key("f12") is None
-    keys, meaning = help_lines()
+    (mouse, _), (keys, meaning) = help_lines()
+    assert "right drag" in mouse.splitlines()
+    rows = dict(zip(keys.splitlines(), meaning.splitlines(), strict=True))
     for key in KEYS:
-        assert key.label in keys.splitlines()
-        assert key.help in meaning.splitlines()
+        row = next(r for r in rows if key.label in r.split(", "))
+        assert rows[row] == key.help or key.command in ("undo", "redo", "help")
+    assert max(len(keys), len(meaning)) < 450  # mjr_overlay cuts text at 500 characters
     assert len({(k.name, k.ctrl, k.shift) for k in KEYS}) == len(KEYS), "a key bound twice"
 
 
