@@ -210,3 +210,32 @@ def test_replay_watch_plays_a_recording_in_the_window(xdisplay: str) -> None:
     n = len(recording.events)
     assert f": {n}/{n} events" in done.stdout, done.stdout
     assert f"last curve {expected[-1].curve} ({expected[-1].kind})" in done.stdout, done.stdout
+
+
+def test_select_drag_with_ctrl_and_the_left_button(xdisplay: str, tmp_path: Path) -> None:
+    window = DesktopProcess(
+        xdisplay, tmp_path, "--eye", EYE, "--look-at", LOOK_AT, "--workflow", "select_drag"
+    )
+    try:
+        state = window.wait_ready()
+        start_qpos = np.array(state["qpos"])
+        outline, name = axe_head_silhouette(np.array(state["view"]["eye"]))
+        window.drag(1, to_pixels(state, outline))  # over the outline itself: select it
+        state = window.wait(lambda s: s["records"] >= 1, "the selection")
+        assert state["last_record"] == {"kind": "select", "curve": name}, state["last_record"]
+        # Ctrl + left drag from the axe head 8 cm straight up, on the view plane through it
+        head = axe_head(start_qpos)
+        path = head + np.linspace(0.0, 0.08, 15)[:, None] * np.array([0.0, 0.0, 1.0])
+        window.drag(1, to_pixels(state, path), ctrl=True)
+        state = window.wait(lambda s: s["records"] >= 2, "the drag")
+        assert state["last_record"] == {"kind": "drag", "curve": name}, state["last_record"]
+        moved = axe_head(state["qpos"])
+        assert moved[2] - head[2] > 0.03, ("the axe head rose with the drag", head, moved)
+    finally:
+        code, _out, err, summary = window.finish()
+    assert code == 0, err
+    recording = read_recording(window.recording)
+    session = Session(scenes.load(recording.header.scene))
+    replayed = session.feed_all(recording.events)
+    assert [(r.kind, r.curve) for r in replayed] == [("select", name), ("drag", name)]
+    assert np.allclose(session.qpos, np.asarray(summary["final_qpos"]), rtol=0, atol=1e-9)
