@@ -7,8 +7,9 @@ software GL, llvmpipe), vsync off, and runs the frame loop as `squidgets3d deskt
 * frame time with every overlay (each curve in its kind's colour, the board, the status
   line): reading input, feeding the engine, `mjv_updateScene`, the overlay geoms,
   `mjr_render`, the text overlays, `glfwSwapBuffers` (under Xvfb, the copy to the X server);
-* peer, same run: the same frames with the curve overlays hidden (keys A, R, B; the status
-  line stays);
+* peers, same run: the same frames with the curve overlays hidden (keys A, R, B; the
+  status line stays), and with 12 instead of 24 points drawn per curve (fewer GL lines);
+  the three interleaved in five rounds (the machine's load drifts);
 * release to applied edit: a stroke over the axe head's silhouette, 6 cm higher (the test's
   stroke), injected as window input (press, 30 moves, release) and handled by the frame loop;
   latency from the release's time stamp to the edit applied (match + constrained solve +
@@ -107,12 +108,21 @@ def run(frames: int, edits: int) -> None:
             app.frame()
         return app.summary.frame_times[start:]
 
-    with_overlays = frames_of(frames)
-    overlays = app.view.overlays
-    kinds = set(app.kinds)
-    app.kinds = set()
-    without = frames_of(frames)
-    app.kinds = kinds
+    # three configurations, interleaved in rounds: the machine's load drifts
+    configs = {
+        "default": (set(app.kinds), 24),
+        "coarse": (set(app.kinds), 12),
+        "hidden": (set(), 24),
+    }
+    times: dict[str, list[float]] = {name: [] for name in configs}
+    geoms: dict[str, int] = {}
+    overlays: dict[str, int] = {}
+    for _ in range(5):
+        for name, (kinds, points) in configs.items():
+            app.kinds, app.points_per_curve = set(kinds), points
+            times[name] += frames_of(frames // 5)
+            geoms[name], overlays[name] = app.view.scene.ngeom, app.view.overlays
+    app.kinds, app.points_per_curve = configs["default"]
 
     state = app.state()
     outline, _name = axe_head_silhouette(np.array(state["view"]["eye"]))
@@ -150,8 +160,11 @@ def run(frames: int, edits: int) -> None:
     print(f"desktop window, axe_chopper, 1280x720, display {os.environ['DISPLAY']}, vsync off")
     print(f"load average {load[0]:.1f} {load[1]:.1f} {load[2]:.1f} (2 cores, shared)")
     print("Frame time (input, engine, update scene, overlays, render, text, swap):")
-    print(line(f"with overlays ({overlays} per frame)", with_overlays))
-    print(line("peer: curve overlays hidden (A, R, B)", without))
+    print(
+        line(f"with overlays ({overlays['default']}, {geoms['default']} geoms)", times["default"])
+    )
+    print(line(f"peer: 12 points per curve ({geoms['coarse']} geoms)", times["coarse"]))
+    print(line(f"peer: curves hidden (A, R, B; {geoms['hidden']} geoms)", times["hidden"]))
     print("Mouse release to applied edit (one-stroke over the axe head, then undo):")
     print(line("window (release time stamp -> edit applied)", latencies))
     print(line("peer: Session.feed of the release (replay)", engine))

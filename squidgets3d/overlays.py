@@ -88,11 +88,13 @@ def snapshot(
     show_curves: bool = True,
     frame_note: str = "",
     kinds: Collection[str] | None = None,
+    points_per_curve: int = DRAWN_POINTS,
 ) -> FrameContent:
     """The frame content of `session` now, with the strokes of `shadow` if given (call with
     the engine's lock held). `kinds`: the curve kinds drawn ("abstraction", "rig",
     "bookmark": the board); None draws every kind. The live match, the selection and its
-    alternates are drawn whatever `kinds` says."""
+    alternates are drawn whatever `kinds` says. `points_per_curve`: at most this many points
+    of each plain curve are drawn (every GL line costs in software GL)."""
     feedback = session.feedback
     by_name: Mapping[str, SquidgetCurve] = {c.name: c for c in session.curves}
     overlays: list[Overlay] = []
@@ -108,7 +110,7 @@ def snapshot(
             colour = COLOURS.get(curve.kind, COLOURS["abstraction"])
             overlays.append(
                 Overlay(
-                    _thin(curve.world_points(session.data)),
+                    _thin(curve.world_points(session.data), points_per_curve),
                     rgb=colour,
                     width=CURVE_WIDTH,
                     closed=curve.closed,

@@ -48,7 +48,13 @@ from squidgets3d.desktop._window import (
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import ControllerSample, InputEvent, Pose
-from squidgets3d.overlays import FrameContent, StrokeShadow, snapshot, status_lines
+from squidgets3d.overlays import (
+    DRAWN_POINTS,
+    FrameContent,
+    StrokeShadow,
+    snapshot,
+    status_lines,
+)
 from squidgets3d.rendering import CameraSpec, default_camera
 from vr.recording import RecordingHeader, RecordingWriter
 
@@ -142,6 +148,7 @@ class DesktopApp:
         self.clock = EventClock()
         self.accept = moving_bodies(scene.model)
         self.kinds: set[str] = set(CURVE_KINDS)
+        self.points_per_curve = DRAWN_POINTS
         self.show_help = False
         self.message = ""
         self.keyframe_index = 0
@@ -428,12 +435,15 @@ class DesktopApp:
             len(session.records),
             session.feedback,
             frozenset(self.kinds),
+            self.points_per_curve,
             session.data.qpos.tobytes(),
             id(session.board),
             id(session.curves),
         )
         if self._engine_content is None or key != self._engine_key:
-            self._engine_content = snapshot(session, None, kinds=self.kinds)
+            self._engine_content = snapshot(
+                session, None, kinds=self.kinds, points_per_curve=self.points_per_curve
+            )
             self._engine_key = key
         note = ""
         if self.summary.frame_times:
