@@ -217,7 +217,7 @@ class DesktopApp:
         view = self._current_view()
         relx, rely = self._rel(x, y)
         aspect = view.aspect
-        if self.hand.mode == "drag" and self._drag_anchor is not None:
+        if self._drag_anchor is not None:  # a drag (from its press on): the grab plane
             origin, direction = view.ray(relx, rely)
             point = on_view_plane(origin, direction, view.forward, self._drag_anchor)
         else:
@@ -300,6 +300,7 @@ class DesktopApp:
             elif not raw.pressed and self.hand.held:
                 t = self.clock.stamp("right", t_rel)
                 sample = self.hand.release(t)
+                self._drag_anchor = None
                 if sample is not None:
                     before = len(self.summary.records)
                     self.emit(sample)
