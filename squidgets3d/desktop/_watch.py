@@ -25,7 +25,7 @@ from squidgets3d.desktop._window import CursorMove, DesktopWindow, KeyPress, Mou
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.events import HeadSample
 from squidgets3d.overlays import StrokeShadow, snapshot
-from squidgets3d.rendering import camera_looking_from, default_camera
+from squidgets3d.rendering import CameraSpec, camera_looking_from, default_camera
 from vr.recording import read_recording
 
 
@@ -134,7 +134,7 @@ def watch_recording(
     return summary
 
 
-def _camera_from_head(event: HeadSample, distance: float):  # type: ignore[no-untyped-def]
+def _camera_from_head(event: HeadSample, distance: float) -> CameraSpec:
     """A free camera at the head, looking along its forward axis (local +y)."""
     w, x, y, z = event.pose.orientation
     forward = np.array([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)])
