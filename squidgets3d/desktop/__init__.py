@@ -31,6 +31,8 @@ from squidgets3d.desktop._pick import moving_bodies as moving_bodies
 from squidgets3d.desktop._pick import surface_hit as surface_hit
 from squidgets3d.desktop._pick import view_frame as view_frame
 from squidgets3d.desktop._view import SceneView as SceneView
+from squidgets3d.desktop._view import highlights_in_front as highlights_in_front
+from squidgets3d.desktop._view import pulled_toward as pulled_toward
 from squidgets3d.desktop._watch import WatchSummary as WatchSummary
 from squidgets3d.desktop._watch import watch_recording as watch_recording
 from squidgets3d.desktop._window import NO_DISPLAY_MESSAGE as NO_DISPLAY_MESSAGE

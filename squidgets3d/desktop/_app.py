@@ -36,7 +36,7 @@ from squidgets3d.desktop._input import (
 )
 from squidgets3d.desktop._lift import StrokeLifter, ViewFrame, nearest_to_ray, on_view_plane
 from squidgets3d.desktop._pick import moving_bodies, surface_hit
-from squidgets3d.desktop._view import SceneView
+from squidgets3d.desktop._view import SceneView, highlights_in_front
 from squidgets3d.desktop._window import (
     CursorMove,
     DesktopWindow,
@@ -468,7 +468,7 @@ class DesktopApp:
         self.view.draw(
             self.window.context,
             viewport,
-            self.content(),
+            highlights_in_front(self.content(), self._frame_view.eye),
             help_text=help_lines() if self.show_help else None,
             banner=self.message,
         )

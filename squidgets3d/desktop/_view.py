@@ -7,14 +7,40 @@ and renders it into the window's viewport with `mjr_render` and `mjr_overlay`.
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
+import numpy as np
+import numpy.typing as npt
 
 from squidgets3d.desktop._lift import ViewFrame
 from squidgets3d.desktop._pick import view_frame
-from squidgets3d.overlays import FrameContent, add_overlay
+from squidgets3d.overlays import CURVE_WIDTH, FrameContent, add_overlay
+from squidgets3d.rendering import Overlay
 
 MAX_GEOMS = 20000
 HINT = ("H", "help")
+PULL = 0.15  # [m] highlights are drawn this much nearer the eye, along their own rays
+
+
+def pulled_toward(overlay: Overlay, eye: npt.ArrayLike, distance: float = PULL) -> Overlay:
+    """The overlay with every point moved `distance` [m] towards `eye` along the line to it
+    (at most half-way): it covers exactly the same pixels, in front of the body it lies on
+    or runs through (a rig curve runs inside its limb, a stroke's samples lie on the skin)."""
+    e = np.asarray(eye, dtype=float)
+    offset = e - overlay.points
+    length = np.linalg.norm(offset, axis=1, keepdims=True)
+    step = np.minimum(distance / np.maximum(length, 1e-9), 0.5)
+    return dataclasses.replace(overlay, points=overlay.points + offset * step)
+
+
+def highlights_in_front(content: FrameContent, eye: npt.ArrayLike) -> FrameContent:
+    """`content` with its wide overlays (live match, selection, alternates, strokes) pulled
+    towards the eye (`pulled_toward`); the plain curves stay where they are."""
+    overlays = tuple(
+        pulled_toward(o, eye) if o.width > CURVE_WIDTH else o for o in content.overlays
+    )
+    return dataclasses.replace(content, overlays=overlays)
 
 
 class SceneView:

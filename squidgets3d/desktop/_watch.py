@@ -20,7 +20,7 @@ import numpy as np
 import scenes
 from squidgets3d.desktop._camera import CameraController
 from squidgets3d.desktop._input import EventClock
-from squidgets3d.desktop._view import SceneView
+from squidgets3d.desktop._view import SceneView, highlights_in_front
 from squidgets3d.desktop._window import CursorMove, DesktopWindow, KeyPress, MouseButton, Scroll
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.events import HeadSample
@@ -121,7 +121,8 @@ def watch_recording(
             content = snapshot(session, shadow, frame_note=_progress(summary, now))
             assert window.context is not None
             banner = "paused" if paused else ("end" if summary.finished else "")
-            view.draw(window.context, viewport, content, banner=banner)
+            eye = view.frame(viewport).eye
+            view.draw(window.context, viewport, highlights_in_front(content, eye), banner=banner)
             window.check_gl()
             window.swap()
             summary.frames += 1

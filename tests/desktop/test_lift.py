@@ -129,3 +129,24 @@ def test_the_rays_are_the_ones_mujoco_casts() -> None:
     floor = surface_hit(model, data, option, mjv, aspect, 0.5, 0.02, accept)
     assert floor is None
     assert not accept[0]
+
+
+@settings(max_examples=100, deadline=None)
+@given(views(), st.lists(st.tuples(fraction, fraction, st.floats(0.3, 6.0)), min_size=2,
+                         max_size=8))  # fmt: skip
+def test_highlights_pulled_towards_the_eye_cover_the_same_pixels(
+    view: ViewFrame, samples: list[tuple[float, float, float]]
+) -> None:
+    from squidgets3d.desktop import pulled_toward
+    from squidgets3d.rendering import Overlay
+
+    points = []
+    for relx, rely, depth in samples:
+        origin, direction = view.ray(relx, rely)
+        points.append(origin + direction * depth)
+    overlay = Overlay(np.array(points), width=0.012)
+    pulled = pulled_toward(overlay, view.eye, 0.15)
+    assert np.allclose(view.project(pulled.points), view.project(overlay.points), atol=1e-9)
+    before = np.linalg.norm(overlay.points - view.eye, axis=1)
+    after = np.linalg.norm(pulled.points - view.eye, axis=1)
+    assert np.allclose(before - after, np.minimum(0.15, before / 2))
