@@ -231,11 +231,29 @@ def test_select_drag_with_ctrl_and_the_left_button(xdisplay: str, tmp_path: Path
         assert state["last_record"] == {"kind": "drag", "curve": name}, state["last_record"]
         moved = axe_head(state["qpos"])
         assert moved[2] - head[2] > 0.03, ("the axe head rose with the drag", head, moved)
+        # K: a bookmark canvas for the selected curve (an engine action, recorded)
+        window.key("k")
+        state = window.wait(lambda s: s["records"] >= 3, "the canvas")
+        assert state["last_record"]["kind"] == "canvas", state["last_record"]
+        # S saves the pose as an MJCF keyframe, E exports the session and the poses
+        window.key("s")
+        keys = tmp_path / "desktop_keyframes.xml"
+        window.wait(lambda s: keys.exists(), "the keyframe file")
+        window.key("e")
+        session_file = tmp_path / "desktop.session.json"
+        window.wait(lambda s: "desktop_now" in keys.read_text(), "the export")
+        assert session_file.exists()
     finally:
         code, _out, err, summary = window.finish()
     assert code == 0, err
     recording = read_recording(window.recording)
     session = Session(scenes.load(recording.header.scene))
     replayed = session.feed_all(recording.events)
-    assert [(r.kind, r.curve) for r in replayed] == [("select", name), ("drag", name)]
+    assert [r.kind for r in replayed] == ["select", "drag", "canvas"]
+    assert [r.curve for r in replayed[:2]] == [name, name]
+    from squidgets3d.replay import read_keyframes
+
+    saved = read_keyframes(tmp_path / "desktop_keyframes.xml", session.model)
+    assert [key[0] for key in saved] == ["desktop_1", "desktop_now"]
+    assert np.allclose(saved[0][2], session.qpos, rtol=0, atol=1e-9)
     assert np.allclose(session.qpos, np.asarray(summary["final_qpos"]), rtol=0, atol=1e-9)
