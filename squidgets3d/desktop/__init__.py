@@ -6,13 +6,13 @@ view-facing plane) and fed, with the camera as the head and keys as actions, to 
 One concept per module: `_window` (GLFW window, GL context, raw input), `_camera` (orbit,
 pan, zoom through `mjv_moveCamera`), `_lift` (pure: cursor rays to 3D samples), `_pick`
 (`mjv_select` and the camera it casts from), `_input` (mouse and keys to input events),
-`_view` (one frame drawn), `_app` (the frame loop), `_watch` (`replay --watch`).
+`_view` (one frame drawn), `_app` (the frame loop), `_files` (keyframes, the state file),
+`_summary` (what a session did), `_watch` (`replay --watch`).
 """
 
 from __future__ import annotations
 
 from squidgets3d.desktop._app import DesktopApp as DesktopApp
-from squidgets3d.desktop._app import DesktopSummary as DesktopSummary
 from squidgets3d.desktop._camera import CameraController as CameraController
 from squidgets3d.desktop._camera import head_pose as head_pose
 from squidgets3d.desktop._input import KEYS as KEYS
@@ -30,6 +30,7 @@ from squidgets3d.desktop._lift import on_view_plane as on_view_plane
 from squidgets3d.desktop._pick import moving_bodies as moving_bodies
 from squidgets3d.desktop._pick import surface_hit as surface_hit
 from squidgets3d.desktop._pick import view_frame as view_frame
+from squidgets3d.desktop._summary import DesktopSummary as DesktopSummary
 from squidgets3d.desktop._view import SceneView as SceneView
 from squidgets3d.desktop._view import highlights_in_front as highlights_in_front
 from squidgets3d.desktop._view import pulled_toward as pulled_toward

@@ -1,8 +1,8 @@
 """The desktop session: the frame loop that turns the window's input into engine events.
 
 `DesktopApp` owns a `Session` (the engine's defaults, as in live VR), a `RecordingWriter`
-(format v1, crash-safe: every event is written before the engine sees it), the window, the
-camera and the stroke lifter. Each frame: read the window's input, turn it into events
+(format v1, crash-safe: each event is written as the engine takes it, line by line), the
+window, the camera and the stroke lifter. Each frame: read the window's input, turn it into events
 (mouse samples lifted to 3D, the camera as the head, keys as actions), write each event and
 feed the very same object to `Session.feed`, then draw. Replaying the recording
 (`squidgets3d replay FILE`) therefore runs exactly what the window ran. The engine runs on
@@ -12,18 +12,20 @@ delays the frame in which the button is released, nothing else.
 
 from __future__ import annotations
 
-import json
 import logging
-import math
-import os
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from scenes import Scene
 from squidgets3d.desktop._camera import CameraController, head_pose
+from squidgets3d.desktop._files import (
+    camera_json,
+    view_json,
+    write_json_atomically,
+    write_keyframes,
+)
 from squidgets3d.desktop._input import (
     ENGINE_COMMANDS,
     Command,
@@ -36,6 +38,7 @@ from squidgets3d.desktop._input import (
 )
 from squidgets3d.desktop._lift import StrokeLifter, ViewFrame, nearest_to_ray, on_view_plane
 from squidgets3d.desktop._pick import moving_bodies, surface_hit
+from squidgets3d.desktop._summary import DesktopSummary
 from squidgets3d.desktop._view import SceneView, highlights_in_front
 from squidgets3d.desktop._window import (
     CursorMove,
@@ -63,50 +66,6 @@ logger = logging.getLogger(__name__)
 DEVICE = "desktop mouse"
 PROFILE = "desktop"
 CURVE_KINDS = ("abstraction", "rig", "bookmark")
-
-
-def percentiles(values: list[float], qs: tuple[float, ...] = (50, 95, 99)) -> list[float]:
-    """The `qs` percentiles of `values` (nan each when there are none)."""
-    if not values:
-        return [math.nan for _ in qs]
-    return [float(v) for v in np.percentile(np.asarray(values, dtype=float), qs)]
-
-
-@dataclass
-class DesktopSummary:
-    """What a desktop session did: frame_times and edit_latencies [s] (button release to the
-    edit applied), the records, the files written."""
-
-    recording: Path
-    session_file: Path | None = None
-    events: int = 0
-    frames: int = 0
-    frame_times: list[float] = field(default_factory=list)
-    edit_latencies: list[float] = field(default_factory=list)
-    records: list[EditRecord] = field(default_factory=list)
-    gl_errors: list[int] = field(default_factory=list)
-    exported: list[Path] = field(default_factory=list)
-    final_qpos: np.ndarray | None = None
-
-    def to_json(self) -> dict[str, object]:
-        f50, f95, f99 = percentiles(self.frame_times)
-        l50, l95, l99 = percentiles(self.edit_latencies)
-        return {
-            "recording": str(self.recording),
-            "session_file": None if self.session_file is None else str(self.session_file),
-            "events": self.events,
-            "frames": self.frames,
-            "frame_time_p50": f50,
-            "frame_time_p95": f95,
-            "frame_time_p99": f99,
-            "edit_latency_p50": l50,
-            "edit_latency_p95": l95,
-            "edit_latency_p99": l99,
-            "records": [{"time": r.time, "kind": r.kind, "curve": r.curve} for r in self.records],
-            "gl_errors": self.gl_errors,
-            "exported": [str(p) for p in self.exported],
-            "final_qpos": None if self.final_qpos is None else self.final_qpos.tolist(),
-        }
 
 
 class DesktopApp:
@@ -162,13 +121,13 @@ class DesktopApp:
         self._drag_anchor: np.ndarray | None = None
         self._frame_view: ViewFrame | None = None
         self._stop = False
-        self._state_written = ""
+        self._state_written: dict[str, object] = {}
         self._engine_content: FrameContent | None = None
         self._engine_key: tuple[object, ...] = ()
         header_meta: dict[str, object] = {
             "source": "squidgets3d desktop",
             "window": list(window.size),
-            "camera": _camera_json(self.home),
+            "camera": camera_json(self.home),
             **(meta or {}),
         }
         Path(recording).parent.mkdir(parents=True, exist_ok=True)
@@ -386,19 +345,13 @@ class DesktopApp:
         return rec.with_name(rec.name.removesuffix(".jsonl"))
 
     def _write_keyframes(self) -> Path:
-        from squidgets3d.replay import keyframes_xml, write_scene_with_keyframes
-
-        stem = self._stem()
         poses = list(self.saved_poses) or [("desktop_now", self.session.qpos)]
         comment = f"poses saved in the desktop session {self.summary.recording.name}"
-        keys = stem.with_name(stem.name + "_keyframes.xml")
-        keys.write_text(keyframes_xml(self.scene.model, poses, comment=comment), encoding="utf-8")
-        scene_file = stem.with_name(stem.name + "_scene.xml")
-        write_scene_with_keyframes(self.scene, poses, scene_file, comment=comment)
-        for path in (keys, scene_file):
+        paths = write_keyframes(self.scene, poses, self._stem(), comment=comment)
+        for path in paths:
             if path not in self.summary.exported:
                 self.summary.exported.append(path)
-        return keys
+        return paths[0]
 
     def export(self) -> list[Path]:
         """Write the session file and the kept poses (and the pose now) as MJCF keyframes."""
@@ -516,19 +469,8 @@ class DesktopApp:
             "events": self.summary.events,
             "window": list(self.window.window_size()) if self.window.context else None,
             "x11_window": self.window.x11_id,
-            "camera": _camera_json(self.camera.spec),
-            "view": None
-            if view is None
-            else {
-                "eye": view.eye.tolist(),
-                "forward": view.forward.tolist(),
-                "up": view.up.tolist(),
-                "near": view.near,
-                "bottom": view.bottom,
-                "top": view.top,
-                "aspect": view.aspect,
-                "center": view.center,
-            },
+            "camera": camera_json(self.camera.spec),
+            "view": None if view is None else view_json(view),
             "workflow": feedback.workflow,
             "selected": feedback.selected,
             "alternates": list(feedback.alternates),
@@ -545,19 +487,7 @@ class DesktopApp:
     def _write_state(self, force: bool = False) -> None:
         if self.state_file is None:
             return
-        text = json.dumps(self.state())
-        if text == self._state_written and not force:
-            return
-        self._state_written = text
-        tmp = self.state_file.with_name(self.state_file.name + ".tmp")
-        tmp.write_text(text)
-        os.replace(tmp, self.state_file)
-
-
-def _camera_json(spec: CameraSpec) -> dict[str, object]:
-    return {
-        "lookat": list(spec.lookat),
-        "distance": spec.distance,
-        "azimuth": spec.azimuth,
-        "elevation": spec.elevation,
-    }
+        state = self.state()
+        if state != self._state_written or force:
+            self._state_written = state
+            write_json_atomically(self.state_file, state)
