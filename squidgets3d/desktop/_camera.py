@@ -27,7 +27,9 @@ _ACTIONS: dict[str, int] = {
     "pan_horizontal": int(mujoco.mjtMouse.mjMOUSE_MOVE_H),
     "zoom": int(mujoco.mjtMouse.mjMOUSE_ZOOM),
 }
-ZOOM_PER_SCROLL = 0.05  # mjv_moveCamera motion per wheel step (as in MuJoCo's viewer)
+# mjv_moveCamera motion per wheel step; wheel away from the user moves the camera back, as in
+# MuJoCo's `simulate` (its platform UI adapter and `mjMOUSE_ZOOM` handling)
+ZOOM_PER_SCROLL = 0.02
 
 
 def camera_spec(camera: mujoco.MjvCamera) -> CameraSpec:
@@ -93,5 +95,6 @@ class CameraController:
         self.changes += 1
 
     def zoom(self, steps: float) -> None:
-        """Scroll by `steps` wheel steps (positive: towards the look-at point)."""
-        self.move("zoom", 0.0, ZOOM_PER_SCROLL * float(steps))
+        """Scroll by `steps` wheel steps (positive, the wheel turned away from the user: the
+        camera backs away from the look-at point, as in MuJoCo's viewer)."""
+        self.move("zoom", 0.0, -ZOOM_PER_SCROLL * float(steps))

@@ -109,7 +109,9 @@ def test_the_camera_orbits_pans_zooms_and_resets() -> None:
     assert camera.spec.elevation == pytest.approx(turned.elevation)
     camera.move("pan", 0.1, 0.0)
     assert camera.spec.lookat != pytest.approx(turned.lookat)
-    camera.zoom(2)
+    camera.zoom(2)  # the wheel away from the user: back, as in MuJoCo's viewer
+    assert camera.spec.distance > home.distance
+    camera.zoom(-4)
     assert camera.spec.distance < home.distance
     camera.reset()
     assert camera.spec == home
