@@ -415,6 +415,9 @@ class DesktopApp:
             self.handle(raw)
         self._head()
         viewport = self.window.framebuffer()
+        if viewport.width < 1 or viewport.height < 1:  # minimised: nothing to draw
+            time.sleep(0.02)
+            return
         self.view.update(self.session.data, self.camera.camera)
         self._frame_view = self.view.frame(viewport)
         assert self.window.context is not None

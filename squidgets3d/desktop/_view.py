@@ -67,7 +67,7 @@ class SceneView:
 
     def frame(self, viewport: mujoco.MjrRect) -> ViewFrame:
         """The camera of the last `update` as a `ViewFrame` for `viewport`."""
-        return view_frame(self.scene, viewport.width / max(1, viewport.height))
+        return view_frame(self.scene, max(1, viewport.width) / max(1, viewport.height))
 
     def draw(
         self,
