@@ -201,6 +201,7 @@ def test_replay_watch_plays_a_recording_in_the_window(xdisplay: str) -> None:
     expected = [r for r in session.feed_all(recording.events) if r.curve]
     env = dict(os.environ, DISPLAY=xdisplay)
     env.pop("MUJOCO_GL", None)
+    env.pop("PYOPENGL_PLATFORM", None)
     done = subprocess.run(
         [sys.executable, "-m", "squidgets3d", "replay", str(path), "--watch", "--speed", "4",
          "--exit-at-end"],
