@@ -8,6 +8,7 @@ import json
 import signal
 from pathlib import Path
 
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.cli._args import add_scene_arguments, image_size, scene_from_args, vector3
 from squidgets3d.errors import InputError
 
@@ -147,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
     data = summary.to_json()
     if args.summary is not None:
         args.summary.parent.mkdir(parents=True, exist_ok=True)
-        args.summary.write_text(json.dumps(data, indent=1) + "\n")
+        atomic_write_text(args.summary, json.dumps(data, indent=1) + "\n")
     kinds: dict[str, int] = {}
     for r in summary.records:
         kinds[r.kind] = kinds.get(r.kind, 0) + 1

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from scenes import Scene
+from squidgets3d.atomic_write import atomic_write_text
 from squidgets3d.desktop._lift import ViewFrame
 from squidgets3d.rendering import CameraSpec
 
@@ -18,11 +19,12 @@ def write_keyframes(
     scene: Scene, poses: Sequence[tuple[str, np.ndarray]], stem: Path, *, comment: str
 ) -> tuple[Path, Path]:
     """Write the poses (name, qpos (nq,)) as `<stem>_keyframes.xml` (the `<key>`s alone) and
-    `<stem>_scene.xml` (the scene with them, for MuJoCo's viewer); returns both paths."""
+    `<stem>_scene.xml` (the scene with them, for MuJoCo's viewer), each atomically; returns
+    both paths."""
     from squidgets3d.replay import keyframes_xml, write_scene_with_keyframes
 
     keys = stem.with_name(stem.name + "_keyframes.xml")
-    keys.write_text(keyframes_xml(scene.model, list(poses), comment=comment), encoding="utf-8")
+    atomic_write_text(keys, keyframes_xml(scene.model, list(poses), comment=comment))
     scene_file = stem.with_name(stem.name + "_scene.xml")
     write_scene_with_keyframes(scene, list(poses), scene_file, comment=comment)
     return keys, scene_file
@@ -53,7 +55,9 @@ def view_json(view: ViewFrame) -> dict[str, object]:
 
 
 def write_json_atomically(path: Path, value: object) -> None:
-    """Replace `path` by `value` as JSON in one rename: a reader never sees half a file."""
+    """Replace `path` by `value` as JSON in one rename: a reader never sees half a file. No
+    fsync (`squidgets3d.atomic_write` syncs): the state file is a live view rewritten every
+    frame, not a result to keep."""
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(value))
     os.replace(tmp, path)
