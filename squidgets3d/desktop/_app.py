@@ -66,6 +66,7 @@ logger = logging.getLogger(__name__)
 DEVICE = "desktop mouse"
 PROFILE = "desktop"
 CURVE_KINDS = ("abstraction", "rig", "bookmark")
+STATE_EVERY = 10  # frames between state-file writes when only the frame count changed
 
 
 class DesktopApp:
@@ -358,7 +359,8 @@ class DesktopApp:
         session_file = self.session.autosave or self._stem().with_name(
             self._stem().name + ".session.json"
         )
-        self.session.save(session_file)
+        session = self.session
+        session.save(session_file)  # atomically (docs/session-format.md)
         self.summary.session_file = session_file
         now = ("desktop_now", self.session.qpos)
         kept = self.saved_poses
@@ -488,9 +490,14 @@ class DesktopApp:
         }
 
     def _write_state(self, force: bool = False) -> None:
+        """Rewrite the state file when what it says has changed (the frame count alone: every
+        `STATE_EVERY` frames; each write is an fsync)."""
         if self.state_file is None:
             return
         state = self.state()
-        if state != self._state_written or force:
+        same = {k: v for k, v in state.items() if k != "frames"} == {
+            k: v for k, v in self._state_written.items() if k != "frames"
+        }
+        if force or not same or self.summary.frames % STATE_EVERY == 0:
             self._state_written = state
             write_json_atomically(self.state_file, state)

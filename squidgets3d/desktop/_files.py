@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -55,9 +54,6 @@ def view_json(view: ViewFrame) -> dict[str, object]:
 
 
 def write_json_atomically(path: Path, value: object) -> None:
-    """Replace `path` by `value` as JSON in one rename: a reader never sees half a file. No
-    fsync (`squidgets3d.atomic_write` syncs): the state file is a live view rewritten every
-    frame, not a result to keep."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(value))
-    os.replace(tmp, path)
+    """Replace `path` by `value` as JSON atomically (`squidgets3d.atomic_write`): a reader
+    never sees half a file."""
+    atomic_write_text(path, json.dumps(value))

@@ -9,7 +9,6 @@ it (right drag, scroll; Home follows again). Space pauses, Q or closing the wind
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from dataclasses import dataclass, field
@@ -19,6 +18,7 @@ import numpy as np
 
 import scenes
 from squidgets3d.desktop._camera import CameraController
+from squidgets3d.desktop._files import write_json_atomically
 from squidgets3d.desktop._input import EventClock
 from squidgets3d.desktop._view import SceneView, highlights_in_front
 from squidgets3d.desktop._window import CursorMove, DesktopWindow, KeyPress, MouseButton, Scroll
@@ -158,6 +158,4 @@ def _write_state(path: Path, summary: WatchSummary, session: Session) -> None:
         "last_record": None if last is None else {"kind": last.kind, "curve": last.curve},
         "qpos": session.data.qpos.tolist(),
     }
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(state))
-    os.replace(tmp, path)
+    write_json_atomically(path, state)
