@@ -6,7 +6,7 @@ window, the camera and the stroke lifter. Each frame: read the window's input, t
 (mouse samples lifted to 3D, the camera as the head, keys as actions), write each event and
 feed the very same object to `Session.feed`, then draw. Replaying the recording
 (`squidgets3d replay FILE`) therefore runs exactly what the window ran. The engine runs on
-the frame's thread: a one-stroke edit (matching and the constrained solve, tens of ms)
+the frame's thread: a one-stroke edit (matching and the trial solves, ~0.1 s on the axe)
 delays the frame in which the button is released, nothing else.
 """
 
