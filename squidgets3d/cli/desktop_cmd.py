@@ -113,11 +113,11 @@ def run(args: argparse.Namespace) -> int:
     )
     if autosave.exists():
         raise InputError(f"--autosave: {autosave} already exists; choose another file")
-    meta: dict[str, object] = {}
+    from squidgets3d.cli.vr_cmd import scene_meta  # the mjcf/sidecar that `replay` reads
+
+    meta: dict[str, object] = scene_meta(args)
     if args.keyframe:
         meta["keyframe"] = args.keyframe
-    if args.mjcf:
-        meta["mjcf"] = str(args.mjcf)
     window = DesktopWindow(
         scene.model, width=args.size[0], height=args.size[1], vsync=not args.no_vsync
     )

@@ -82,7 +82,13 @@ def _watch(args: argparse.Namespace) -> int:
 
     if not (args.speed > 0 and args.speed < 1000):
         raise InputError(f"--speed: expected a factor in (0, 1000), got {args.speed}")
-    summary = watch_recording(args.recording, speed=args.speed, exit_at_end=args.exit_at_end)
+    summary = watch_recording(
+        args.recording,
+        speed=args.speed,
+        exit_at_end=args.exit_at_end,
+        mjcf=args.mjcf,
+        sidecar=args.sidecar,
+    )
     last = next((r for r in reversed(summary.records) if r.curve), None)
     print(
         f"watched {summary.recording}: {summary.fed}/{summary.events} events, "

@@ -26,7 +26,7 @@ from squidgets3d.engine import EditRecord, Session
 from squidgets3d.events import HeadSample
 from squidgets3d.overlays import StrokeShadow, snapshot
 from squidgets3d.rendering import CameraSpec, camera_looking_from, default_camera
-from vr.recording import read_recording
+from vr.recording import Recording, read_recording
 
 
 @dataclass
@@ -52,12 +52,16 @@ def watch_recording(
     exit_at_end: bool = False,
     state_file: Path | None = None,
     vsync: bool = True,
+    mjcf: str | os.PathLike[str] | None = None,
+    sidecar: str | os.PathLike[str] | None = None,
 ) -> WatchSummary:
     """Play the recording at `path` in a window at `speed` x its recorded speed; returns when
     the window is closed, Q is pressed, `frames` frames ran or (with `exit_at_end`) the
-    last event has been fed. Raises `DisplayUnavailable` without a display."""
+    last event has been fed. The scene is the one `replay` uses: `mjcf` (with `sidecar`),
+    else the header meta's `mjcf` (what `vr --mjcf` and `desktop --mjcf` record), else the
+    registered scene the header names. Raises `DisplayUnavailable` without a display."""
     rec = read_recording(path)  # validated completely before a window opens
-    scene = scenes.load(rec.header.scene)
+    scene = _scene_of(rec, mjcf, sidecar)
     keyframe = rec.header.meta.get("keyframe")
     if isinstance(keyframe, str):
         scene.reset(keyframe)
@@ -133,6 +137,22 @@ def watch_recording(
                 break
     summary.final_qpos = session.qpos
     return summary
+
+
+def _scene_of(
+    rec: Recording,
+    mjcf: str | os.PathLike[str] | None,
+    sidecar: str | os.PathLike[str] | None,
+) -> scenes.Scene:
+    """The scene a recording is replayed on, as `squidgets3d.replay` chooses it."""
+    meta = rec.header.meta
+    if mjcf is None and isinstance(meta.get("mjcf"), str):
+        mjcf = str(meta["mjcf"])
+        side = meta.get("sidecar")
+        sidecar = str(side) if isinstance(side, str) else None
+    if mjcf is not None:
+        return scenes.load_mjcf(mjcf, rec.header.scene, sidecar=sidecar)
+    return scenes.load(rec.header.scene)
 
 
 def _camera_from_head(event: HeadSample, distance: float) -> CameraSpec:
