@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-import scenes
 from squidgets3d.desktop._camera import CameraController
 from squidgets3d.desktop._files import write_json_atomically
 from squidgets3d.desktop._input import EventClock
@@ -26,7 +25,8 @@ from squidgets3d.engine import EditRecord, Session
 from squidgets3d.events import HeadSample
 from squidgets3d.overlays import StrokeShadow, snapshot
 from squidgets3d.rendering import CameraSpec, camera_looking_from, default_camera
-from vr.recording import Recording, read_recording
+from squidgets3d.replay import recording_scene
+from vr.recording import read_recording
 
 
 @dataclass
@@ -61,7 +61,7 @@ def watch_recording(
     else the header meta's `mjcf` (what `vr --mjcf` and `desktop --mjcf` record), else the
     registered scene the header names. Raises `DisplayUnavailable` without a display."""
     rec = read_recording(path)  # validated completely before a window opens
-    scene = _scene_of(rec, mjcf, sidecar)
+    scene = recording_scene(rec, mjcf, sidecar)
     keyframe = rec.header.meta.get("keyframe")
     if isinstance(keyframe, str):
         scene.reset(keyframe)
@@ -137,22 +137,6 @@ def watch_recording(
                 break
     summary.final_qpos = session.qpos
     return summary
-
-
-def _scene_of(
-    rec: Recording,
-    mjcf: str | os.PathLike[str] | None,
-    sidecar: str | os.PathLike[str] | None,
-) -> scenes.Scene:
-    """The scene a recording is replayed on, as `squidgets3d.replay` chooses it."""
-    meta = rec.header.meta
-    if mjcf is None and isinstance(meta.get("mjcf"), str):
-        mjcf = str(meta["mjcf"])
-        side = meta.get("sidecar")
-        sidecar = str(side) if isinstance(side, str) else None
-    if mjcf is not None:
-        return scenes.load_mjcf(mjcf, rec.header.scene, sidecar=sidecar)
-    return scenes.load(rec.header.scene)
 
 
 def _camera_from_head(event: HeadSample, distance: float) -> CameraSpec:

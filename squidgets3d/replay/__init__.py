@@ -19,4 +19,5 @@ from squidgets3d.replay._keyframes import write_scene_with_keyframes as write_sc
 from squidgets3d.replay._replay import REPORT_FORMAT as REPORT_FORMAT
 from squidgets3d.replay._replay import REPORT_VERSION as REPORT_VERSION
 from squidgets3d.replay._replay import ReplayResult as ReplayResult
+from squidgets3d.replay._replay import recording_scene as recording_scene
 from squidgets3d.replay._replay import replay as replay

@@ -196,7 +196,7 @@ def _holds(scene: scenes.Scene, poses: list[tuple[str, np.ndarray]]) -> list[dic
     return [{"pose": name, **hold_check(scene, q).to_dict()} for name, q in poses]
 
 
-def _scene_of(
+def recording_scene(
     rec: Recording,
     mjcf: str | os.PathLike[str] | None,
     sidecar: str | os.PathLike[str] | None,
@@ -256,12 +256,12 @@ def replay(
         rec, file_name = read_recording(recording), name or Path(recording).name
     read_s = time.perf_counter() - started
     keyframe = rec.header.meta.get("keyframe")
-    scene = _scene_of(rec, mjcf, sidecar)
+    scene = recording_scene(rec, mjcf, sidecar)
     if isinstance(keyframe, str):
         scene.reset(keyframe)  # an unknown keyframe raises SceneError, listing the known ones
     session = Session(scene, workflow=workflow or "one_stroke", hold_seconds=hold_seconds)
     folder = Path(out) if out is not None else None
-    painter = _scene_of(rec, mjcf, sidecar) if folder is not None and pictures else None
+    painter = recording_scene(rec, mjcf, sidecar) if folder is not None and pictures else None
     start = scene.qpos
     edits: list[dict[str, Any]] = []
     poses: list[tuple[str, np.ndarray]] = []
