@@ -52,9 +52,9 @@ def geom_points_in_body(model: mujoco.MjModel, body: int) -> np.ndarray:
     ):
         if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
             continue
-        rot = np.zeros(9)
-        mujoco.mju_quat2Mat(rot, model.geom_quat[g])
-        rot = rot.reshape(3, 3)
+        flat = np.zeros(9)
+        mujoco.mju_quat2Mat(flat, model.geom_quat[g])
+        rot = flat.reshape(3, 3)
         if int(model.geom_type[g]) == _BOX:
             size = model.geom_size[g]
             signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])

@@ -7,7 +7,7 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeAlias
 
 import mujoco
 
@@ -78,7 +78,7 @@ def load(name: str) -> Scene:
     return Scene(name, model, parse_definition(item.definition, model), source=item.xml)
 
 
-MjcfSource = str | os.PathLike[str] | mujoco.MjModel | mujoco.MjSpec
+MjcfSource: TypeAlias = str | os.PathLike[str] | mujoco.MjModel | mujoco.MjSpec
 """What `load_mjcf` takes: an MJCF file, a compiled model or an (uncompiled) spec."""
 
 

@@ -141,7 +141,7 @@ class Scene:
         if q.shape != (self.model.nq,):
             raise SceneValueError(f"qpos: expected shape ({self.model.nq},), got {q.shape}")
         if not np.all(np.isfinite(q)):
-            bad = [self._qpos_owner(i) for i in np.flatnonzero(~np.isfinite(q))]
+            bad = [self._qpos_owner(int(i)) for i in np.flatnonzero(~np.isfinite(q))]
             raise SceneValueError(f"qpos: non-finite values for joints {sorted(set(bad))}")
         q = q.copy()
         for j in self.joints:

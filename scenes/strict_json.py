@@ -22,7 +22,7 @@ import math
 import os
 from collections.abc import Callable, Mapping
 from types import MappingProxyType
-from typing import Any, Final
+from typing import Any, Final, cast
 
 MAX_DEPTH: Final = 32
 """Deepest nesting of arrays and objects `freeze` accepts (the value itself is depth 0)."""
@@ -299,7 +299,7 @@ def freeze(
         )
     if isinstance(value, mappings):
         frozen = {}
-        for key, item in value.items():
+        for key, item in cast(Mapping[Any, Any], value).items():
             if not isinstance(key, str):
                 raise StrictJSONError(f"object keys must be strings, got {show(key)}", where)
             if check_keys:

@@ -359,11 +359,9 @@ class MonadoService:
 
     def _owns_listening_port(self) -> bool:
         inodes = listening_tcp_ports().get(self.port)
-        return (
-            bool(inodes)
-            and self._process is not None
-            and bool(inodes & _socket_inodes(self._process.pid))
-        )
+        if not inodes or self._process is None:
+            return False
+        return bool(inodes & _socket_inodes(self._process.pid))
 
     def log_tail(self, lines: int = 30) -> str:
         """The last `lines` lines of the service log."""

@@ -161,7 +161,7 @@ class RemoteState:
         """A copy with the `hand` ("left" or "right") controller replaced."""
         if hand not in ("left", "right"):
             raise RemoteDriverError(f"unknown hand {hand!r}; known: left, right")
-        return replace(self, **{hand: controller})
+        return replace(self, left=controller) if hand == "left" else replace(self, right=controller)
 
 
 def _pack_view(view: RemoteView) -> tuple[object, ...]:

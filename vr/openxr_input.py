@@ -32,6 +32,7 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from types import TracebackType
+from typing import Any
 
 import xr
 
@@ -184,7 +185,7 @@ class OpenXRInput:
         self._grip: dict[str, xr.Space] = {}
         self._base: xr.Space | None = None
         self._view: xr.Space | None = None
-        self._convert_time: ctypes._CFuncPtr | None = None
+        self._convert_time: Any = None  # a ctypes function pointer, once resolved
         self._last_pose: dict[str, Pose] = {}
         self._last_time = -math.inf
 
@@ -440,7 +441,7 @@ class OpenXRInput:
             return False
         return True
 
-    def _state(self, name: str, hand: str, getter: object) -> object:
+    def _state(self, name: str, hand: str, getter: object) -> Any:
         assert self._session is not None
         info = xr.ActionStateGetInfo(
             action=self._actions[name], subaction_path=self._hand_paths[hand]

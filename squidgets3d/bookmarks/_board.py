@@ -212,7 +212,8 @@ class Board:
 
     def new_name(self, prefix: str) -> str:
         """`prefix_N` for the smallest N >= 1 not used by any canvas, bookmark or chain."""
-        used = {x.name for x in (*self.canvases, *self.bookmarks, *self.chains)}
+        used = {c.name for c in self.canvases} | {b.name for b in self.bookmarks}
+        used |= {c.name for c in self.chains}
         n = 1
         while f"{prefix}_{n}" in used:
             n += 1

@@ -31,7 +31,8 @@ def board_overlays(board: Board, *, highlight: str | None = None) -> list[Overla
         rgb = COLOURS["selected"] if highlight == f"chain:{c.name}" else COLOURS["bookmark"]
         out.append(Overlay(path, rgb=rgb, width=0.004, dots=True, layer=1))
         point = board.chain_point(c)
-        a, b = board.bookmark(point.first).midpoint, board.bookmark(point.second).midpoint
-        at = a + point.weight * (b - a)
+        start = board.bookmark(point.first).midpoint
+        end = board.bookmark(point.second).midpoint
+        at = start + point.weight * (end - start)
         out.append(Overlay(at[None, :], rgb=COLOURS["stroke"], width=0.02, dots=True, layer=2))
     return out

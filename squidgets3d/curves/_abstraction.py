@@ -227,7 +227,7 @@ def _named_curves(
     out = []
     for kind, label in sorted(made, key=lambda k: (k[0], k[1])):
         entries = sorted(made[(kind, label)], key=lambda e: (-round(e[0], 9), e[1]))
-        for index, (_, _, closed, idx, body_set) in enumerate(entries):
+        for index, (_, _, is_closed, idx, body_set) in enumerate(entries):
             bodies = pieces.body[idx]
             dofs, names = rule.attributes(body_set)
             out.append(
@@ -238,7 +238,7 @@ def _named_curves(
                     local_points=pieces.local[idx],
                     dofs=dofs,
                     joint_names=names,
-                    closed=closed,
+                    closed=bool(is_closed),
                     attributes=attribute_names(scene, names),
                 )
             )

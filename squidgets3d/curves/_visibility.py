@@ -63,7 +63,8 @@ class Open3dOccluders:
         self._o3d = o3d
         self.model = model
         self.surfaces: Surfaces = build_surfaces(model, groups, crease_angle, occluders=True)
-        self._faces = o3d.core.Tensor(self.surfaces.faces.astype(np.uint32))
+        # open3d's stubs list no uint32 array overload; the call is the documented one
+        self._faces = o3d.core.Tensor(self.surfaces.faces.astype(np.uint32))  # type: ignore[call-overload]
 
     def visible(self, data: mujoco.MjData, eye: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """(n,) bool, as `visible_mujoco`, against the tessellation in the current pose."""

@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 import time
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -250,7 +251,7 @@ class DesktopApp:
         t_rel = self.clock.since_start(raw.time)
         if raw.button == "left":
             if raw.pressed and not self.hand.held and self._camera_drag is None:
-                mode = "drag" if raw.ctrl else "stroke"
+                mode: Literal["stroke", "drag"] = "drag" if raw.ctrl else "stroke"
                 self.lifter.begin()
                 self._drag_anchor = None
                 if mode == "drag":

@@ -16,7 +16,7 @@ from typing import Literal
 
 import numpy as np
 
-from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample, Pose
+from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, Hand, HeadSample, Pose
 
 Command = Literal[
     "one_stroke",
@@ -39,7 +39,7 @@ Command = Literal[
     "help",
     "quit",
 ]
-HAND = "right"  # the mouse is the right controller
+HAND: Hand = "right"  # the mouse is the right controller
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -76,7 +77,7 @@ def watch_recording(
         shadow = StrokeShadow(session.hands)
         clock = EventClock()
         follow, paused, paused_at, offset = True, False, 0.0, 0.0
-        drag: str | None = None
+        drag: Literal["rotate", "pan"] | None = None
         cursor = (0.0, 0.0)
         stop = False
         while not stop and not window.should_close:
@@ -105,7 +106,7 @@ def watch_recording(
                         height = max(1, window.window_size()[1])
                         camera.move(
                             drag, (raw.x - cursor[0]) / height, (raw.y - cursor[1]) / height
-                        )  # type: ignore[arg-type]
+                        )
                         follow = False
                     cursor = (raw.x, raw.y)
                 elif isinstance(raw, Scroll):

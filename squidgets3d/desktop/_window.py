@@ -136,7 +136,7 @@ class DesktopWindow:
         self.context = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
         address = glfw.get_proc_address("glGetError")
         if address:
-            self._gl_get_error = ctypes.CFUNCTYPE(ctypes.c_uint)(address)
+            self._gl_get_error = ctypes.cast(address, ctypes.CFUNCTYPE(ctypes.c_uint))
         keys = _key_names(glfw)
 
         def button(_w: object, which: int, action: int, mods: int) -> None:

@@ -57,8 +57,15 @@ class BookmarkSteps:
     _nothing: bool
     _eye: np.ndarray | None
     _default_eye: np.ndarray | None
-    state: SessionState
-    qpos: np.ndarray
+
+    @property
+    def state(self) -> SessionState:
+        raise NotImplementedError  # Session's property (this class is mixed into Session)
+
+    @property
+    def qpos(self) -> np.ndarray:
+        raise NotImplementedError  # Session's property
+
     _commit: Callable[[str, SessionState], None]
     _set_board: Callable[[Board], None]
     _set_pose: Callable[[np.ndarray], None]

@@ -42,8 +42,15 @@ class DragSteps:
     _selection: _Selection | None
     _drag: _Drag | None
     _builders: dict[str, StrokeBuilder]
-    state: SessionState
-    qpos: np.ndarray
+
+    @property
+    def state(self) -> SessionState:
+        raise NotImplementedError  # Session's property (this class is mixed into Session)
+
+    @property
+    def qpos(self) -> np.ndarray:
+        raise NotImplementedError  # Session's property
+
     _commit: Callable[[str, SessionState], None]
     _set_board: Callable[[Board], None]
     _set_pose: Callable[[np.ndarray], None]

@@ -35,4 +35,4 @@ class SessionState:
 
     def with_qpos(self, qpos: npt.ArrayLike) -> SessionState:
         """This state at another pose."""
-        return SessionState(qpos, self.board, self.disabled_constraints)
+        return SessionState(np.asarray(qpos, dtype=float), self.board, self.disabled_constraints)

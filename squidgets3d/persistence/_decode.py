@@ -94,7 +94,8 @@ def _canvas(row: Any, path: str) -> Canvas:
     attributes = F.texts(row["attributes"], F.join(path, "attributes"))
     visible = F.boolean(row["visible"], F.join(path, "visible"))
     canvas = _wrapped(
-        path, lambda: Canvas(name, centre, normal, up, tuple(size), tuple(attributes), visible)
+        path,
+        lambda: Canvas(name, centre, normal, up, (size[0], size[1]), tuple(attributes), visible),
     )
     # Canvas renormalises normal and up; a stored unit/orthonormal pair is kept exactly.
     unit = abs(math.sqrt(float(normal @ normal)) - 1.0) <= EXACT_TOLERANCE

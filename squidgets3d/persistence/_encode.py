@@ -156,7 +156,7 @@ def encode_session(saved: SavedSession) -> dict[str, Any]:
             "board": board(s.board),
             "disabled_constraints": sorted(s.disabled_constraints),
         }
-        key = (q.tobytes(), row["board"], tuple(row["disabled_constraints"]))
+        key = (q.tobytes(), row["board"], tuple(sorted(s.disabled_constraints)))
         state_ids[id(s)] = states.add(key, lambda: row)
         return state_ids[id(s)]
 

@@ -13,7 +13,7 @@ import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import mujoco
@@ -384,8 +384,8 @@ def _absolute_asset_dirs(root: ET.Element, base: Path) -> None:
                 compiler.set(attr, str(base / value))
     if uses_files and not any(c.get("assetdir") for c in compilers):
         if not compilers:
-            compiler: Any = ET.Element("compiler")
-            compiler.tail = "\n  "
-            root.insert(0, compiler)
-            compilers = [compiler]
+            created = ET.Element("compiler")
+            created.tail = "\n  "
+            root.insert(0, created)
+            compilers = [created]
         compilers[0].set("assetdir", str(base))

@@ -86,6 +86,8 @@ def _constraint_set(scene: Scene, constraints: ConstraintsArg) -> ConstraintSet:
                 f"constraints: expected a ConstraintSet, 'default' or names, got {constraints!r}"
             )
         return base
+    if isinstance(constraints, BoundConstraints):  # build_curve_fit takes those as they are
+        raise InputError("constraints: already bound; pass them to build_curve_fit")
     wanted = list(constraints)
     for name in wanted:
         base.spec(name)  # raises UnknownConstraintError listing the known names
