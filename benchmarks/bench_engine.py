@@ -48,7 +48,7 @@ from squidgets3d.engine import ConstrainedEditor, Session, vertex_targets
 from squidgets3d.engine._session import ALTERNATE_POOL, _subsample
 from squidgets3d.events import ControllerSample
 from squidgets3d.matching import MatchWeights, match_curves
-from vr.recording import Recording, read_recording
+from squidgets3d.recording import Recording, read_recording
 
 RECORDINGS = Path(__file__).resolve().parents[1] / "scenes" / "axe_chopper" / "recordings"
 

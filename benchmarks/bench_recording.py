@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from squidgets3d.events import ControllerSample, InputEvent, Pose
+from squidgets3d.recording._codec import encode_event
 from vr import RecordingHeader, RecordingWriter, iter_recording, read_recording
-from vr.recording._codec import encode_event
 
 
 def synthetic_samples(count: int, seed: int = 0) -> list[InputEvent]:

@@ -16,8 +16,8 @@ from pathlib import Path
 import scenes
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.events import ActionEvent
+from squidgets3d.recording import read_recording
 from squidgets3d.rendering import COLOURS, Overlay, contact_sheet, render_image, save_png
-from vr.recording import read_recording
 
 RECORDINGS = Path(scenes.__file__).resolve().parent / "axe_chopper" / "recordings"
 SIZE = (480, 360)

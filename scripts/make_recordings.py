@@ -34,7 +34,7 @@ from _synthetic_vr import MidairNoise, Take  # noqa: E402
 import scenes  # noqa: E402
 from scenes import Scene  # noqa: E402
 from squidgets3d.curves import SquidgetCurve, abstraction_curves, rig_curves  # noqa: E402
-from vr.recording import RecordingHeader, RecordingWriter  # noqa: E402
+from squidgets3d.recording import RecordingHeader, RecordingWriter  # noqa: E402
 
 OUT = ROOT / "scenes" / "axe_chopper" / "recordings"
 START_TIME = "2026-12-12T12:00:00Z"  # fixed: informational only, and files stay byte-stable

@@ -17,3 +17,11 @@ class MatchInputError(InputError):
 
 class MidairStrokeDataError(InputError):
     """A file of the shared mid-air stroke data is missing or malformed (names file and line)."""
+
+
+class RecordingError(SquidgetsError, ValueError):
+    """A recording that cannot be read or written: names the file, line and field."""
+
+
+class RecordingVersionError(RecordingError):
+    """A recording in a newer format version than this squidgets3d reads."""

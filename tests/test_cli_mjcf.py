@@ -18,8 +18,8 @@ import scenes
 from squidgets3d.cli import build_parser, main
 from squidgets3d.curves import rig_curves
 from squidgets3d.events import ControllerSample, HeadSample, Pose
+from squidgets3d.recording import RecordingHeader
 from vr import RecordingWriter
-from vr.recording import RecordingHeader
 
 HUMANOID = Path(os.path.dirname(gymnasium.__file__)) / "envs" / "mujoco" / "assets" / "humanoid.xml"
 SIDECAR = {

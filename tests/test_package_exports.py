@@ -44,3 +44,20 @@ def test_import_does_not_load_openxr() -> None:
     importlib.import_module("squidgets3d")
     importlib.import_module("vr")
     assert "xr" not in sys.modules or "vr.openxr_input" in sys.modules
+
+
+def test_the_core_never_imports_vr() -> None:
+    """Dependencies point one way (scenes -> constraints -> squidgets3d -> vr): the
+    recording format, replay and the desktop window are core; only the CLI's vr command
+    reaches into vr."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, squidgets3d, squidgets3d.recording, squidgets3d.replay, "
+        "squidgets3d.desktop, squidgets3d.persistence; "
+        "assert not [m for m in sys.modules if m == 'vr' or m.startswith('vr.')], "
+        "[m for m in sys.modules if m.startswith('vr')]"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr

@@ -83,8 +83,8 @@ def test_cli_demo_writes_pictures(tmp_path: Path, capsys: pytest.CaptureFixture[
 
     from squidgets3d.curves import rig_curves
     from squidgets3d.events import ControllerSample, Pose
+    from squidgets3d.recording import Recording, RecordingHeader
     from vr import write_recording
-    from vr.recording import Recording, RecordingHeader
 
     scene = scenes.load("axe_chopper")
     handle = next(c for c in rig_curves(scene) if c.name == "rig:axe_handle")

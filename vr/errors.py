@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+# The recording format is core data (squidgets3d.recording); its errors live there.
+from squidgets3d.errors import RecordingError as RecordingError
+from squidgets3d.errors import RecordingVersionError as RecordingVersionError
+
 
 class VRError(Exception):
     """Base of every error the vr package raises on purpose."""
-
-
-class RecordingError(VRError, ValueError):
-    """A recording that cannot be read: names the file, line and field."""
 
 
 class RuntimeUnavailable(VRError):
@@ -33,7 +33,3 @@ class RuntimeLost(VRError):
 
 class SessionNotFocused(VRError):
     """The OpenXR session never reached FOCUSED, so controllers deliver no data: says why."""
-
-
-class RecordingVersionError(RecordingError):
-    """A recording in a newer format version than this squidgets3d reads."""

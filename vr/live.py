@@ -41,10 +41,10 @@ from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
 from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample, InputEvent
 from squidgets3d.matching import warm_up
+from squidgets3d.recording import RecordingHeader, RecordingWriter
 from vr.coordinates import StagePlacement
 from vr.errors import RecordingError, RuntimeLost, VRError
 from vr.openxr_input import OpenXRInput
-from vr.recording import RecordingHeader, RecordingWriter
 
 logger = logging.getLogger(__name__)
 

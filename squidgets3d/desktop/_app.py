@@ -59,8 +59,8 @@ from squidgets3d.overlays import (
     snapshot,
     status_lines,
 )
+from squidgets3d.recording import RecordingHeader, RecordingWriter
 from squidgets3d.rendering import CameraSpec, default_camera
-from vr.recording import RecordingHeader, RecordingWriter
 
 logger = logging.getLogger(__name__)
 

@@ -25,9 +25,9 @@ from squidgets3d.desktop._window import CursorMove, DesktopWindow, KeyPress, Mou
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.events import HeadSample
 from squidgets3d.overlays import StrokeShadow, snapshot
+from squidgets3d.recording import read_recording
 from squidgets3d.rendering import CameraSpec, camera_looking_from, default_camera
 from squidgets3d.replay import recording_scene
-from vr.recording import read_recording
 
 
 @dataclass

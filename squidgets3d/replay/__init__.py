@@ -1,6 +1,6 @@
 """Replay of recordings through the interaction engine, with a deterministic report.
 
-`replay(path, out=...)` feeds a recording (format v1, `vr.recording`) to a `Session` on the
+`replay(path, out=...)` feeds a recording (format v1, `squidgets3d.recording`) to a `Session` on the
 recording's scene and writes report.json (docs/replay.md), timings.json, the before/after
 pictures of each edit, the poses as MJCF keyframes, the saved session and, for each bookmark
 chain, its contact sheet and timed keyframes (docs/keyframes.md).

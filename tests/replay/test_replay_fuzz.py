@@ -30,9 +30,9 @@ from scenes.errors import SceneError
 from squidgets3d.cli import main
 from squidgets3d.engine import EditRecord, Session
 from squidgets3d.errors import InputError
+from squidgets3d.recording import read_recording
 from squidgets3d.replay import replay
 from vr.errors import RecordingError
-from vr.recording import read_recording
 
 RECORDINGS = Path(__file__).resolve().parents[2] / "scenes" / "axe_chopper" / "recordings"
 # the shortest bundled recordings: a click, a stroke that selects nothing, a lost tracking

@@ -20,10 +20,10 @@ import scenes
 from squidgets3d.cli import main
 from squidgets3d.curves import rig_curves
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
+from squidgets3d.recording import Recording, RecordingHeader
 from squidgets3d.replay import replay
 from squidgets3d.solve import solve_curve_fit
 from vr import write_recording
-from vr.recording import Recording, RecordingHeader
 
 EYE = np.array([2.0, -1.0, 1.6])
 MM = 1e-3

@@ -21,7 +21,7 @@ import scenes
 from constraints import ConstraintSet
 from scenes import Scene
 from squidgets3d.engine import ConstrainedEditor, EditRecord, Session
-from vr.recording import Recording, read_recording
+from squidgets3d.recording import Recording, read_recording
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORDINGS = ROOT / "scenes" / "axe_chopper" / "recordings"

@@ -17,7 +17,7 @@ from bundled_replay import RECORDINGS, ROOT, run
 
 from squidgets3d.events import ControllerSample, HeadSample
 from squidgets3d.midair_strokes import midair_strokes_dir
-from vr.recording import read_recording
+from squidgets3d.recording import read_recording
 
 FILES = sorted(RECORDINGS.glob("*.jsonl"))
 

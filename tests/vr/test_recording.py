@@ -185,7 +185,7 @@ def test_writer_fsyncs_at_most_every_interval(
 ) -> None:
     from types import SimpleNamespace
 
-    from vr.recording import _writer
+    from squidgets3d.recording import _writer
 
     now = [0.0]
 
@@ -552,7 +552,7 @@ def test_truncated_last_line_is_dropped_with_a_warning(
     tmp_path: Path, caplog: pytest.LogCaptureFixture, cut: int
 ) -> None:
     path = write_file(tmp_path, HEADER_LINE, ACTION_LINE, CONTROLLER_LINE[:cut], end="")
-    with caplog.at_level(logging.WARNING, logger="vr.recording"):
+    with caplog.at_level(logging.WARNING, logger="squidgets3d.recording"):
         rec = read_recording(path)
     assert rec.truncated and rec.dropped_bytes == cut
     assert [type(e) for e in rec.events] == [ActionEvent]
@@ -568,7 +568,7 @@ def test_truncated_inside_a_multibyte_character(
     path = tmp_path / "rec.jsonl"
     raw = line.encode()
     path.write_bytes(f"{HEADER_LINE}\n{line}\n".encode() + raw[: raw.index(b"\xc3") + 1])
-    with caplog.at_level(logging.WARNING, logger="vr.recording"):
+    with caplog.at_level(logging.WARNING, logger="squidgets3d.recording"):
         rec = read_recording(path)
     assert rec.truncated and len(rec.events) == 1 and rec.events[0].argument == "größe"
     assert "not valid UTF-8" in caplog.records[0].getMessage()
@@ -637,5 +637,5 @@ def test_recording_modules_do_not_import_openxr() -> None:
     import subprocess
     import sys
 
-    code = "import sys, vr, vr.recording; assert 'xr' not in sys.modules, 'xr imported'"
+    code = "import sys, vr, squidgets3d.recording; assert 'xr' not in sys.modules, 'xr imported'"
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -81,7 +81,7 @@ def test_killed_mid_line_reads_back_to_the_last_complete_sample(
 ) -> None:
     path = tmp_path / "killed.jsonl"
     _run_and_kill(path, "torn", 50)
-    with caplog.at_level(logging.WARNING, logger="vr.recording"):
+    with caplog.at_level(logging.WARNING, logger="squidgets3d.recording"):
         rec = read_recording(path)
     assert rec.truncated
     assert len(rec.events) == 50

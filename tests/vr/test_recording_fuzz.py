@@ -24,9 +24,14 @@ from test_recording_strategies import (
 
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
+from squidgets3d.recording._codec import (
+    ACTION_FIELDS,
+    CONTROLLER_FIELDS,
+    CONTROLLER_OPTIONAL,
+    HEAD_FIELDS,
+)
 from vr import Recording, RecordingHeader, iter_recording, read_recording, write_recording
 from vr.errors import RecordingError
-from vr.recording._codec import ACTION_FIELDS, CONTROLLER_FIELDS, CONTROLLER_OPTIONAL, HEAD_FIELDS
 
 FUZZ = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 HEADER = RecordingHeader(scene="axe_chopper", start_time="2026-12-12T15:58:28Z")

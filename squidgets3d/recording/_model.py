@@ -9,9 +9,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Final
 
+from squidgets3d.errors import RecordingError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, InputEvent
-from vr.errors import RecordingError
-from vr.recording import _fields as F
+from squidgets3d.recording import _fields as F
 
 FORMAT_NAME: Final = "squidgets3d-recording"
 FORMAT_VERSION: Final = 1

@@ -10,11 +10,11 @@ from pathlib import Path
 from types import TracebackType
 from typing import BinaryIO
 
+from squidgets3d.errors import RecordingError
 from squidgets3d.events import InputEvent
-from vr.errors import RecordingError
-from vr.recording import _fields as F
-from vr.recording._codec import check_fields, dump_line, encode_event
-from vr.recording._model import OrderCheck, Recording, RecordingHeader, stream_of
+from squidgets3d.recording import _fields as F
+from squidgets3d.recording._codec import check_fields, dump_line, encode_event
+from squidgets3d.recording._model import OrderCheck, Recording, RecordingHeader, stream_of
 
 logger = logging.getLogger(__name__)
 

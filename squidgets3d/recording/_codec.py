@@ -14,7 +14,7 @@ import numpy as np
 from squidgets3d import strict_json
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, InputEvent, Pose
-from vr.recording import _fields as F
+from squidgets3d.recording import _fields as F
 
 CONTROLLER_FIELDS: Final = (
     "t",

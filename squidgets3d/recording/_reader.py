@@ -9,11 +9,11 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, BinaryIO
 
+from squidgets3d.errors import RecordingError, RecordingVersionError
 from squidgets3d.events import InputEvent
-from vr.errors import RecordingError, RecordingVersionError
-from vr.recording import _fields as F
-from vr.recording._codec import Truncated, build_event, check_fields, parse_line
-from vr.recording._model import OrderCheck, Recording, RecordingHeader, header_from_json
+from squidgets3d.recording import _fields as F
+from squidgets3d.recording._codec import Truncated, build_event, check_fields, parse_line
+from squidgets3d.recording._model import OrderCheck, Recording, RecordingHeader, header_from_json
 
 logger = logging.getLogger(__name__)
 
