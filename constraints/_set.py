@@ -27,8 +27,7 @@ from constraints._planted import PlantedContact
 from constraints._rows import Constraint, EqualityRows
 from constraints._workspace import Workspace, workspace_for
 from constraints.errors import ConstraintValueError, UnknownConstraintError
-from scenes import ConstraintSpec, Scene
-from scenes._definition import CONSTRAINT_TYPES
+from scenes import CONSTRAINT_TYPES, ConstraintSpec, Scene
 
 PARAMS: Mapping[str, tuple[str, ...]] = {
     "joint_limits": ("joints",),

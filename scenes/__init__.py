@@ -12,6 +12,7 @@ from scenes._gl_backend import choose_gl_backend as _choose_gl_backend
 
 _choose_gl_backend()  # before mujoco is imported anywhere: MuJoCo reads MUJOCO_GL once
 
+from scenes._definition import CONSTRAINT_TYPES as CONSTRAINT_TYPES  # noqa: E402
 from scenes._definition import AttributeGroup as AttributeGroup  # noqa: E402
 from scenes._definition import CanvasSpec as CanvasSpec  # noqa: E402
 from scenes._definition import ConstraintSpec as ConstraintSpec  # noqa: E402

@@ -19,9 +19,14 @@ from constraints import ConstraintSet
 from scenes import Scene
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.errors import InputError
-from squidgets3d.solve import DragSolver, SolveResult, solve_curve_fit
-from squidgets3d.solve._gauss_newton import DEFAULT_MAX_ITERS, DEFAULT_TOL
-from squidgets3d.solve._problem import DEFAULT_REGULARIZATION
+from squidgets3d.solve import (
+    DEFAULT_MAX_ITERS,
+    DEFAULT_REGULARIZATION,
+    DEFAULT_TOL,
+    DragSolver,
+    SolveResult,
+    solve_curve_fit,
+)
 
 
 @dataclass(frozen=True, eq=False)

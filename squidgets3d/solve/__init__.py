@@ -8,10 +8,13 @@ from __future__ import annotations
 
 from squidgets3d.solve._api import solve_curve_fit as solve_curve_fit
 from squidgets3d.solve._drag import DragSolver as DragSolver
+from squidgets3d.solve._gauss_newton import DEFAULT_MAX_ITERS as DEFAULT_MAX_ITERS
+from squidgets3d.solve._gauss_newton import DEFAULT_TOL as DEFAULT_TOL
 from squidgets3d.solve._gauss_newton import solve_problem as solve_problem
 from squidgets3d.solve._plausibility import HoldResult as HoldResult
 from squidgets3d.solve._plausibility import PlausibilityReport as PlausibilityReport
 from squidgets3d.solve._plausibility import plausibility as plausibility
+from squidgets3d.solve._problem import DEFAULT_REGULARIZATION as DEFAULT_REGULARIZATION
 from squidgets3d.solve._problem import CurveFitProblem as CurveFitProblem
 from squidgets3d.solve._problem import build_curve_fit as build_curve_fit
 from squidgets3d.solve._result import FitError as FitError
