@@ -39,11 +39,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from matching_trials.baselines import nearest
 from matching_trials.noise import calibrate
 from one_stroke.run import Outcome, run_session
-from one_stroke.trials import SIZE_BANDS, EditTrial, make_trial, plausible_eye
+from one_stroke.trials import SIZE_BANDS, EditTrial, make_trial, plausible_eye, world_points
 
 import scenes
 from squidgets3d import Session, SquidgetCurve, visible_curves
-from squidgets3d.engine import default_eye
+from squidgets3d.engine import ConstrainedEditor, default_eye
 from squidgets3d.engine._session import SYNTHESIS_CANDIDATES, TRIAL_ITERS
 from squidgets3d.matching import warm_up
 
@@ -114,12 +114,30 @@ def run_scene(name: str, trials_per_band: int, seed: int, noise) -> list[dict]:
             outcomes = {
                 m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS
             }
-            rows.append(_row(trial, outcomes))
+            rows.append(
+                {**_row(trial, outcomes), "exact.fit": exact_target_fit(scene, trial, intended)}
+            )
     return rows
 
 
 def _curve_of(session: Session, name: str) -> SquidgetCurve | None:
     return next((c for c in session.curves if c.name == name), None)
+
+
+def exact_target_fit(scene: scenes.Scene, trial: EditTrial, curve: SquidgetCurve) -> float:
+    """[m] RMS of the intended curve's points to the target when the solve is handed the
+    curve and the exact (noise-free) target of every point: the solve alone."""
+    off = frozenset(c.name for c in scene.definition.default_constraints if not c.enabled)
+    outcome = ConstrainedEditor().edit(
+        scene,
+        trial.q_start,
+        curve,
+        np.arange(len(curve)),
+        trial.target_points,
+        disabled_constraints=off,
+    )
+    landed = world_points(scene, outcome.qpos, curve)
+    return float(np.sqrt(np.mean(np.sum((landed - trial.target_points) ** 2, axis=1))))
 
 
 def _row(trial: EditTrial, outcomes: dict[str, Outcome]) -> dict:
@@ -175,6 +193,14 @@ def table(rows: list[dict], title: str) -> str:
     return "\n".join(lines)
 
 
+def exact_target(rows: list[dict]) -> str:
+    fits = np.array([r["exact.fit"] for r in rows])
+    return (
+        f"solve alone (intended curve, exact targets): within 5 mm in {np.mean(fits < 0.005):.0%}"
+        f" of {fits.size} trials, median {np.median(fits) * 1e3:.2f} mm"
+    )
+
+
 def latency(rows: list[dict], method: str) -> str:
     t = np.array([r[f"{method}.seconds"] for r in rows]) * 1e3
     p50, p95, p99 = np.percentile(t, [50, 95, 99])
@@ -222,6 +248,8 @@ def main() -> int:
         "",
         table(part, "strokes over 40-70 % of the curve"),
         "",
+        exact_target(rows),
+        "",
         "## Latency (stroke end to record)",
         "",
     ]
@@ -234,6 +262,7 @@ def main() -> int:
     ):
         print()
         print(table(rows_of, title))
+    print(exact_target(rows))
     for m in METHODS:
         print(latency(rows, m))
     print(f"{len(rows)} trials in {time.perf_counter() - started:.0f} s")
