@@ -44,7 +44,7 @@ from one_stroke.trials import SIZE_BANDS, EditTrial, make_trial, plausible_eye, 
 import scenes
 from squidgets3d import Session, SquidgetCurve, visible_curves
 from squidgets3d.engine import ConstrainedEditor, default_eye
-from squidgets3d.engine._session import SYNTHESIS_CANDIDATES, TRIAL_ITERS
+from squidgets3d.engine._one_stroke import SYNTHESIS_CANDIDATES, TRIAL_ITERS
 from squidgets3d.matching import warm_up
 
 METHODS = ("session", "nearest", "oracle")

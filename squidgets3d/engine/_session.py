@@ -14,7 +14,7 @@ import logging
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -37,27 +37,23 @@ from squidgets3d.engine._drag_steps import SQUEEZE_RELEASE as SQUEEZE_RELEASE
 from squidgets3d.engine._drag_steps import DragSteps
 from squidgets3d.engine._editor import ConstrainedEditor, Editor, EditOutcome
 from squidgets3d.engine._history import History
+from squidgets3d.engine._one_stroke import (
+    SYNTHESIS_CANDIDATES,
+    TRIAL_ITERS,
+    OneStrokeSearch,
+    Trial,
+    distinct_edits,
+    likeliest,
+)
 from squidgets3d.engine._records import EditRecord, Feedback, SelectionReport, SolveSummary
 from squidgets3d.engine._selection import _click_match, _Drag, _reindexed, _Selection, _subsample
 from squidgets3d.engine._state import SessionState
 from squidgets3d.engine._stroke import Stroke, StrokeBuilder
-from squidgets3d.engine._synthesis import (
-    correspondence_hypotheses,
-    hypothesis_targets,
-    plausible_candidates,
-    reaches,
-    synthesis_rank,
-    synthesis_score,
-)
+from squidgets3d.engine._synthesis import reaches
 from squidgets3d.engine._targets import vertex_targets
 from squidgets3d.errors import InputError
 from squidgets3d.events import HANDS, WORKFLOWS, ActionEvent, ControllerSample, HeadSample
 from squidgets3d.matching import CurveMatch, MatchWeights, match_curves
-from squidgets3d.polyline import (
-    arc_length_params,
-    closest_points_on_polyline,
-    points_at_arc_length,
-)
 from squidgets3d.solve import PlausibilityReport, plausibility
 
 if TYPE_CHECKING:  # persistence imports the engine's state: imported where used at run time
@@ -80,74 +76,6 @@ STICK_FLICK = 0.8
 EYE_MOVE_THRESHOLD = 0.10
 # Matches considered when picking the selection and its alternates (see Session._distinct).
 ALTERNATE_POOL = 12
-# Best matches whose edits a one-stroke stroke solves before choosing (analysis by synthesis).
-# bench_one_stroke (128 trials): 5 candidates at 3 trial iterations pick as well as 8 at 4
-# (exact 80 %, fit 61-62 %) in 0.7 times the time; 4 at 2 lose 3-5 points.
-SYNTHESIS_CANDIDATES = 5
-# Curves of the same bodies that the stroke traces at the best trial's pose, solved too.
-RETRACE = 2
-# The best trial edits solved to convergence before the choice.
-FINALISTS = 2
-# Iterations of the trial solves that rank candidate edits (most solves converge in 2-8;
-# the winner is then solved to convergence).
-TRIAL_ITERS = 3
-# Two edits whose poses differ by less than this [rad or m per joint value] are the same
-# edit: the second is no alternative to the first.
-SAME_EDIT = 1e-3
-
-
-@dataclass(frozen=True, eq=False)
-class _Synthesis:
-    """One solved correspondence hypothesis of a candidate curve."""
-
-    label: str
-    match: CurveMatch
-    vertices: np.ndarray
-    targets: np.ndarray
-    outcome: EditOutcome
-    score: float
-
-
-def _likeliest(trials: list[_Synthesis]) -> _Synthesis:
-    """The best-scored hypothesis of the curve the stroke resembles most (match energy)."""
-    meant = min(trials, key=lambda t: (t.match.energy, t.match.index)).match.index
-    return min((t for t in trials if t.match.index == meant), key=_rank)
-
-
-def _rank(t: _Synthesis) -> tuple[float, int]:
-    return (synthesis_rank(t.score, t.match.coverage), t.match.index)
-
-
-def _rebased(m: CurveMatch, world: np.ndarray, closed: bool) -> CurveMatch:
-    """Match `m` (made at another pose) with its curve points taken at the same arc
-    lengths along `world` (k, 3) [m], the curve at the current pose."""
-    poly = np.vstack([world, world[:1]]) if closed else world
-    params = arc_length_params(poly)
-    at = np.mod(m.curve_params, params[-1]) if closed and params[-1] > 0 else m.curve_params
-    at = np.clip(at, 0.0, params[-1])
-    return replace(m, curve_points=points_at_arc_length(poly, at, params=params))
-
-
-def _distinct_edits(
-    trials: list[_Synthesis], dofs: Sequence[frozenset[int]], limit: int = 3
-) -> list[_Synthesis]:
-    """After the best (trials[0]), the next-best edits of other curves, one per curve, best
-    first, up to `limit`. An edit of a curve with the same attribute set (`dofs`, per
-    curve index) as one kept, to the same pose, is the same edit and no alternative."""
-    kept = [trials[0]]
-    for t in trials[1:]:
-        if len(kept) > limit:
-            break
-        if any(t.match.index == k.match.index for k in kept):
-            continue
-        if any(
-            dofs[t.match.index] == dofs[k.match.index]
-            and np.max(np.abs(t.outcome.qpos - k.outcome.qpos)) < SAME_EDIT
-            for k in kept
-        ):
-            continue
-        kept.append(t)
-    return kept[1:]
 
 
 def rig_body_attributes(scene: Scene) -> dict[str, list[str]]:
@@ -607,31 +535,28 @@ class Session(BookmarkSteps, DragSteps):
     def _synthesized_edit(
         self, stroke: Stroke, points: np.ndarray, pool: list[CurveMatch]
     ) -> EditRecord:
-        """Solve the edit for the best `synthesis_candidates` matches and their
-        correspondence hypotheses; apply the one whose solved curve lies on the stroke
-        (docs/engine.md, "One-stroke edits"). Nothing is selected when none reaches it."""
+        """Apply the one-stroke edit whose solved curve lies on the stroke (the search:
+        `_one_stroke.OneStrokeSearch`); nothing is selected when none reaches it, and the
+        record then names the constraints that hold the curve the stroke resembles most."""
         state, before = self.state, self.qpos
-        trials = []
-        editable = [m for m in pool if self.curves[m.index].kind != "bookmark"]
-        for m in plausible_candidates(editable, self.synthesis_candidates):
-            trials.extend(self._synthesize(m, points, before))
-        trials.sort(key=_rank)
-        if trials:  # what the stroke traces once the pose is there (a sibling, often)
-            for m in self._rematched(trials[0], points, {t.match.index for t in trials}):
-                trials.extend(self._synthesize(m, points, before))
-            trials.sort(key=_rank)
-        # trial solves stop early: finish the best few, then choose
-        for i in range(min(FINALISTS, len(trials))):
-            if trials[i].outcome.status == "max_iters":
-                trials[i] = self._finished(trials[i], points, before)
-        trials.sort(key=_rank)
-        if trials:  # the winner's targets re-taken where its solved curve meets the stroke
-            refined = self._refined(trials[0], points, before)
-            if refined.score < trials[0].score:
-                trials[0] = refined
+        search = OneStrokeSearch(
+            self.scene,
+            self.curves,
+            self.editor,
+            disabled=self.disabled_constraints,
+            eye=self._eye,
+            scratch=self._scratch,
+            candidates=self.synthesis_candidates,
+            trial_iters=self.trial_iters,
+        )
+        trials = search.trials(points, pool)
         if not trials or not reaches(trials[0].score, points):
             self._selection, self._nothing = None, True
-            report = self._blocked_report(_likeliest(trials), points, before) if trials else None
+            report = None
+            if trials:
+                meant = likeliest(trials)
+                held = search.blocked_by(meant, points, self._constraint_names)
+                report = replace(self._selection_report(meant, []), blocked_by=held)
             return self._record(
                 stroke.times[-1],
                 "nothing_selected",
@@ -643,7 +568,7 @@ class Session(BookmarkSteps, DragSteps):
                 selection=report,
             )
         best = trials[0]
-        alternates = _distinct_edits(trials, self._dofs, self.n_alternates)
+        alternates = distinct_edits(trials, self._dofs, self.n_alternates)
         self._nothing = False
         # next-candidate alternates: the solved edits, best first, then matches not solved
         # (on other curves, by energy), solved when a correction picks them
@@ -668,29 +593,7 @@ class Session(BookmarkSteps, DragSteps):
             selection=self._selection_report(best, alternates),
         )
 
-    def _blocked_report(
-        self, best: _Synthesis, points: np.ndarray, before: np.ndarray
-    ) -> SelectionReport:
-        """Why the nearest edit did not reach the stroke: the enabled constraints without
-        which its curve would (each tried alone, solved to convergence)."""
-        blocked = []
-        enabled = [n for n in self._constraint_names if n not in self.disabled_constraints]
-        for name in enabled:
-            trial = self._solved(
-                best.label,
-                best.match,
-                best.vertices,
-                best.targets,
-                points,
-                before,
-                None,
-                disabled=self.disabled_constraints | {name},
-            )
-            if reaches(trial.score, points):
-                blocked.append(name)
-        return replace(self._selection_report(best, []), blocked_by=tuple(blocked))
-
-    def _selection_report(self, best: _Synthesis, alternates: list[_Synthesis]) -> SelectionReport:
+    def _selection_report(self, best: Trial, alternates: list[Trial]) -> SelectionReport:
         curve = self.curves[best.match.index]
         return SelectionReport(
             curve=curve.name,
@@ -703,121 +606,6 @@ class Session(BookmarkSteps, DragSteps):
             targets=best.targets,
             alternatives=tuple((self.curves[a.match.index].name, a.score) for a in alternates),
         )
-
-    def _rematched(
-        self, trial: _Synthesis, points: np.ndarray, solved: set[int]
-    ) -> list[CurveMatch]:
-        """Matches of the stroke at the pose `trial` reached, against curves of the same
-        bodies not solved yet, in the current pose's coordinates: the best RETRACE of them.
-
-        At a solved pose near the one meant, the stroke lies over the curve the person drew
-        (a crease's edit may bring the hand there, and then its outline is what was drawn)."""
-        trial_bodies = self._bodies[trial.match.index]
-        near = [
-            i
-            for i, c in enumerate(self.curves)
-            if i not in solved and c.kind != "bookmark" and self._bodies[i] & trial_bodies
-        ]
-        if not near:
-            return []
-        self._scratch.qpos[:] = trial.outcome.qpos
-        mujoco.mj_kinematics(self.model, self._scratch)
-        found = match_curves(
-            points,
-            [self.curves[i].world_points(self._scratch) for i in near],
-            closed=[self._closed[i] for i in near],
-            weights=self._weights("select"),
-            eye=self._eye,
-            top_k=RETRACE,
-            max_energy=math.inf,
-        )
-        out = []
-        for f in found:
-            index = near[f.index]
-            world = self.curves[index].world_points(self.data)
-            out.append(_rebased(replace(f, index=index), world, self._closed[index]))
-        return out
-
-    def _synthesize(
-        self, m: CurveMatch, points: np.ndarray, before: np.ndarray
-    ) -> list[_Synthesis]:
-        """Each correspondence hypothesis of match `m`, trial-solved from pose `before`
-        (at most `trial_iters` iterations), scored."""
-        curve = self.curves[m.index]
-        world = curve.world_points(self.data)
-        out = []
-        for h in correspondence_hypotheses(m, world, curve.closed, points):
-            vertices, targets = hypothesis_targets(h, world, curve.closed)
-            out.append(
-                self._solved(h.label, h.match, vertices, targets, points, before, self.trial_iters)
-            )
-        return out
-
-    def _refined(self, trial: _Synthesis, points: np.ndarray, before: np.ndarray) -> _Synthesis:
-        """One closest-point step: each moved vertex targets the stroke point nearest to it
-        at the trial's solved pose (the correspondence no longer slides along the stroke),
-        solved again from `before`."""
-        curve = self.curves[trial.match.index]
-        self._scratch.qpos[:] = trial.outcome.qpos
-        mujoco.mj_kinematics(self.model, self._scratch)
-        solved = curve.world_points(self._scratch)[trial.vertices]
-        if points.shape[0] < 2:
-            return trial
-        targets = closest_points_on_polyline(points, solved)[0]
-        return self._solved(
-            "refined",
-            trial.match,
-            trial.vertices,
-            targets,
-            points,
-            before,
-            None,
-            start=trial.outcome.qpos,
-        )
-
-    def _finished(self, trial: _Synthesis, points: np.ndarray, before: np.ndarray) -> _Synthesis:
-        """The trial's edit solved to convergence, continuing from where it stopped."""
-        return self._solved(
-            trial.label,
-            trial.match,
-            trial.vertices,
-            trial.targets,
-            points,
-            before,
-            None,
-            start=trial.outcome.qpos,
-        )
-
-    def _solved(
-        self,
-        label: str,
-        m: CurveMatch,
-        vertices: np.ndarray,
-        targets: np.ndarray,
-        points: np.ndarray,
-        before: np.ndarray,
-        max_iters: int | None,
-        *,
-        disabled: frozenset[str] | None = None,
-        start: np.ndarray | None = None,
-    ) -> _Synthesis:
-        curve = self.curves[m.index]
-        outcome = self.editor.edit(
-            self.scene,
-            before,
-            curve,
-            vertices,
-            targets,
-            disabled_constraints=self.disabled_constraints if disabled is None else disabled,
-            max_iters=max_iters,
-            start=start,
-        )
-        self._scratch.qpos[:] = outcome.qpos
-        mujoco.mj_kinematics(self.model, self._scratch)
-        worst = max((v for _, v in outcome.violations), default=0.0)
-        solved = curve.world_points(self._scratch)
-        score = synthesis_score(solved, curve.closed, vertices, points, worst)
-        return _Synthesis(label, m, vertices, targets, outcome, score)
 
     def _distinct(self, found: list[CurveMatch]) -> list[CurveMatch]:
         """The best match, then alternates on other parts of the scene: a match whose bodies
