@@ -1,0 +1,128 @@
+"""The geometry of choosing a one-stroke edit by what it does: correspondence hypotheses,
+the score of a solved curve against the stroke, reach and rank (engine/_synthesis.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from squidgets3d import match_curves
+from squidgets3d.engine._synthesis import (
+    COVERAGE_PENALTY,
+    REACH_FLOOR,
+    REACH_SHARE,
+    correspondence_hypotheses,
+    reaches,
+    synthesis_rank,
+    synthesis_score,
+)
+from squidgets3d.polyline import polyline_length
+
+MM = 1e-3
+
+
+def arc(radius: float, angle: float, n: int = 40) -> np.ndarray:
+    t = np.linspace(0.0, angle, n)
+    return np.c_[radius * np.cos(t), radius * np.sin(t), np.zeros(n)]
+
+
+def rigid(seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return Rotation.random(random_state=rng).as_matrix(), rng.uniform(-1.0, 1.0, 3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    radius=st.floats(0.05, 0.5),
+    angle=st.floats(0.5, 4.0),
+    offset=st.floats(0.0, 0.1),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_score_of_a_curve_moved_off_its_stroke_is_the_distance(
+    radius: float, angle: float, offset: float, seed: int
+) -> None:
+    """A solved curve lying on the stroke scores 0; moved off it along the plane's normal
+    by `offset` it scores `offset`, whatever rigid motion carries both."""
+    stroke = arc(radius, angle)
+    solved = stroke + np.array([0.0, 0.0, offset])
+    rot, shift = rigid(seed)
+    claimed = np.arange(len(solved))
+    for a, b in ((stroke, stroke), (solved, stroke)):
+        moved_a, moved_b = a @ rot.T + shift, b @ rot.T + shift
+        score = synthesis_score(moved_a, False, claimed, moved_b, 0.0)
+        expected = 0.0 if a is b else offset
+        assert math.isclose(score, expected, abs_tol=1e-9)
+
+
+def test_a_violation_counts_against_a_solved_curve() -> None:
+    stroke = arc(0.2, 2.0)
+    claimed = np.arange(len(stroke))
+    score = synthesis_score(stroke, False, claimed, stroke, 2 * MM)
+    assert math.isclose(score, 2 * MM, abs_tol=1e-12)  # resampling leaves ~1e-17 m
+
+
+def test_a_part_claimed_is_judged_on_that_part() -> None:
+    """A stroke over half a curve: claiming that half scores 0; claiming the whole curve
+    counts the unclaimed half's distance to the stroke."""
+    curve = arc(0.2, 3.0, 61)
+    stroke = curve[:31]
+    half = synthesis_score(curve, False, np.arange(31), stroke, 0.0)
+    whole = synthesis_score(curve, False, np.arange(61), stroke, 0.0)
+    assert half < 1e-12 < 10 * MM < whole
+
+
+@settings(max_examples=40, deadline=None)
+@given(share=st.floats(0.3, 0.8), reverse=st.booleans(), seed=st.integers(0, 10_000))
+def test_the_spread_hypothesis_covers_the_whole_curve_the_matched_way(
+    share: float, reverse: bool, seed: int
+) -> None:
+    curve = arc(0.25, 3.5, 80)
+    stroke = curve[: int(80 * share)]
+    stroke = stroke[::-1] if reverse else stroke
+    stroke = stroke + np.random.default_rng(seed).normal(0.0, 0.5 * MM, stroke.shape)
+    (m,) = match_curves(stroke, [curve], top_k=1, max_energy=math.inf)
+    hypotheses = correspondence_hypotheses(m, curve, False, stroke)
+    labels = [h.label for h in hypotheses]
+    assert labels[0] == "matched" and hypotheses[0].match is m
+    if m.coverage >= 0.9:
+        assert labels == ["matched"]
+        return
+    spread = hypotheses[1].match
+    length = polyline_length(curve)
+    assert labels == ["matched", "spread"] and spread.coverage == 1.0
+    ends = sorted((spread.curve_params[0], spread.curve_params[-1]))
+    assert np.allclose(ends, [0.0, length], atol=1e-9)
+    assert math.isclose(spread.stroke_params[-1], polyline_length(stroke), rel_tol=1e-9)
+    matched_backwards = m.curve_params[-1] < m.curve_params[0]
+    assert (spread.curve_params[-1] < spread.curve_params[0]) == matched_backwards
+    assert matched_backwards == reverse  # the stroke was drawn the other way round
+
+
+def test_a_closed_curve_is_spread_once_round_from_the_matched_start() -> None:
+    t = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
+    loop = np.c_[0.2 * np.cos(t), 0.12 * np.sin(t), np.zeros(64)]
+    stroke = loop[10:40]
+    (m,) = match_curves(stroke, [loop], closed=[True], top_k=1, max_energy=math.inf)
+    hypotheses = correspondence_hypotheses(m, loop, True, stroke)
+    spread = hypotheses[-1].match
+    length = polyline_length(np.vstack([loop, loop[:1]]))
+    assert math.isclose(abs(spread.curve_params[-1] - spread.curve_params[0]), length)
+    assert math.isclose(spread.curve_params[0], m.curve_params[0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(length=st.floats(0.01, 2.0), score=st.floats(0.0, 0.5))
+def test_reach_is_relative_to_the_stroke_with_a_floor(length: float, score: float) -> None:
+    stroke = np.c_[np.linspace(0.0, length, 20), np.zeros(20), np.zeros(20)]
+    assert reaches(score, stroke) == (score <= max(REACH_SHARE * length, REACH_FLOOR) + 1e-15)
+
+
+@given(score=st.floats(0.0, 0.2), coverage=st.floats(0.0, 1.0))
+def test_the_rank_adds_at_most_the_coverage_penalty(score: float, coverage: float) -> None:
+    ranked = synthesis_rank(score, coverage)
+    assert score <= ranked <= score + COVERAGE_PENALTY
+    assert synthesis_rank(score, 1.0) == score
