@@ -12,13 +12,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 
 from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, Hand, HeadSample, Pose
 
-Command = Literal[
+# Commands the engine carries out (each becomes an ActionEvent), then the window's own.
+EngineCommand = Literal[
     "one_stroke",
     "select_manipulate",
     "select_drag",
@@ -30,6 +31,8 @@ Command = Literal[
     "new_canvas",
     "toggle_canvases",
     "next_keyframe",
+]
+WindowCommand = Literal[
     "toggle_abstraction",
     "toggle_rig",
     "toggle_board",
@@ -39,6 +42,7 @@ Command = Literal[
     "help",
     "quit",
 ]
+Command = EngineCommand | WindowCommand
 HAND: Hand = "right"  # the mouse is the right controller
 
 
@@ -89,21 +93,7 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
     ("middle drag", "pan (or Shift+right)"),
     ("scroll", "zoom"),
 )
-ENGINE_COMMANDS: frozenset[str] = frozenset(
-    {
-        "one_stroke",
-        "select_manipulate",
-        "select_drag",
-        "cycle_workflow",
-        "undo",
-        "redo",
-        "next_candidate",
-        "deselect",
-        "new_canvas",
-        "toggle_canvases",
-        "next_keyframe",
-    }
-)
+ENGINE_COMMANDS: frozenset[str] = frozenset(get_args(EngineCommand))
 
 
 def command_for_key(name: str, *, ctrl: bool = False, shift: bool = False) -> Command | None:

@@ -163,15 +163,7 @@ class OneStrokeSearch:
         for name in constraints:
             if name in self.disabled:
                 continue
-            again = self._solved(
-                trial.label,
-                trial.match,
-                trial.vertices,
-                trial.targets,
-                points,
-                None,
-                disabled=self.disabled | {name},
-            )
+            again = self._resolved(trial, points, start=None, disabled=self.disabled | {name})
             if reaches(again.score, points):
                 blocked.append(name)
         return tuple(blocked)
@@ -239,6 +231,18 @@ class OneStrokeSearch:
 
     def _finished(self, trial: Trial, points: np.ndarray) -> Trial:
         """The trial's edit solved to convergence, continuing from where it stopped."""
+        return self._resolved(trial, points, start=trial.outcome.qpos)
+
+    def _resolved(
+        self,
+        trial: Trial,
+        points: np.ndarray,
+        *,
+        start: np.ndarray | None,
+        disabled: frozenset[str] | None = None,
+    ) -> Trial:
+        """The trial's own targets solved again to convergence, from `start` (None: the
+        pose before the stroke), with `disabled` constraints off (default: the search's)."""
         return self._solved(
             trial.label,
             trial.match,
@@ -246,7 +250,8 @@ class OneStrokeSearch:
             trial.targets,
             points,
             None,
-            start=trial.outcome.qpos,
+            disabled=disabled,
+            start=start,
         )
 
     def _solved(

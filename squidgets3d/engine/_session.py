@@ -514,7 +514,11 @@ class Session(BookmarkSteps, DragSteps):
             pool = self._match(points, preset, top_k=ALTERNATE_POOL, max_energy=math.inf)
             if pool and self.curves[pool[0].index].kind != "bookmark":
                 return self._synthesized_edit(stroke, points, pool)
-        found = self._distinct(self._match(points, preset, top_k=ALTERNATE_POOL))
+            # a bookmark first: select as below, from the same matches under the threshold
+            limit = self._weights(preset).max_energy
+            found = self._distinct([m for m in pool if m.energy <= limit])
+        else:
+            found = self._distinct(self._match(points, preset, top_k=ALTERNATE_POOL))
         q = self.qpos
         if not found:
             self._selection, self._nothing = None, True
