@@ -60,11 +60,11 @@ class TimedAutosave:
 
     def __init__(self, session: Session, folder: Path) -> None:
         self.session = session
-        self.inner = session._autosave
+        self.inner = session.document.autosave
         self.strict = AutosaveJournal(folder / "strict.session.json", fsync_interval=0.0)
         self.peer = folder / "peer.session.json"
         self.times: dict[str, list[int]] = {"journal": [], "strict": [], "peer": []}
-        session._autosave = self  # type: ignore[method-assign]
+        session.document.autosave = self  # type: ignore[method-assign]
 
     def __call__(self) -> None:
         clock, s = time.perf_counter_ns, self.session

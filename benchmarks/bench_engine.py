@@ -45,7 +45,8 @@ import numpy as np
 
 import scenes
 from squidgets3d.engine import ConstrainedEditor, Session, vertex_targets
-from squidgets3d.engine._session import ALTERNATE_POOL, _subsample
+from squidgets3d.engine._selection import subsample
+from squidgets3d.engine._session import ALTERNATE_POOL
 from squidgets3d.events import ControllerSample
 from squidgets3d.matching import MatchWeights, match_curves
 from squidgets3d.recording import Recording, read_recording
@@ -82,32 +83,25 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
         "solve_unconstrained": ConstrainedEditor(constraints="none"),
     }
     for event in rec.events:
-        drawing = isinstance(event, ControllerSample) and any(
-            b.drawing for b in session._builders.values()
-        )
-        live_before = session._live_time
-        dragging = session._drag is not None
+        drawing = isinstance(event, ControllerSample) and session.drawing
+        live_before = session.live_time
+        dragging = session.drag is not None
         t0 = time.perf_counter()
         records = session.feed(event)
         ms = (time.perf_counter() - t0) * 1e3
-        if dragging and session._drag is not None and isinstance(event, ControllerSample):
-            if event.hand == session._drag.hand and event.tracking_valid:
-                out["scrub" if session._drag.chain is not None else "drag"].append(ms)
-        if (
-            isinstance(event, ControllerSample)
-            and drawing
-            and not records
-            and any(b.drawing for b in session._builders.values())
-        ):
+        if dragging and session.drag is not None and isinstance(event, ControllerSample):
+            if event.hand == session.drag.hand and event.tracking_valid:
+                out["scrub" if session.drag.chain is not None else "drag"].append(ms)
+        if isinstance(event, ControllerSample) and drawing and not records and session.drawing:
             out["sample"].append(ms)
-            if session._live_time != live_before:
+            if session.live_time != live_before:
                 out["live"].append(ms)
-                points = session._builders[event.hand].current_points()
+                points = session.stroke_so_far(event.hand)
                 curves = session.curve_set.world_points_each(session.data)
                 preset = "one_stroke" if session.workflow == "one_stroke" else "select"
                 t0 = time.perf_counter()
                 match_curves(
-                    _subsample(points, session.live_points),
+                    subsample(points, session.settings.live_points),
                     curves,
                     closed=session.shown.closed,
                     weights=MatchWeights.preset(preset),  # type: ignore[arg-type]
@@ -128,7 +122,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                 curves = session.curve_set.world_points_each(session.data)
                 t0 = time.perf_counter()
                 match_curves(
-                    _subsample(r.stroke.points, session.stroke_points),
+                    subsample(r.stroke.points, session.settings.stroke_points),
                     curves,
                     closed=session.shown.closed,
                     weights=MatchWeights.preset("one_stroke"),
@@ -137,7 +131,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                 )
                 out["edit_match_alone"].append((time.perf_counter() - t0) * 1e3)
                 # the solve alone on the edit's own targets, with and without constraints
-                sel = session._selection
+                sel = session.selection
                 if sel is not None and not r.stroke.click:
                     curve = session.curves[sel.index]
                     m = sel.match

@@ -69,8 +69,8 @@ def load(name: str) -> tuple[scenes.Scene, np.ndarray]:
 
 def _session(scene: scenes.Scene, trial: EditTrial, **kw) -> Session:
     session = Session(scene, eye=trial.eye, **kw)
-    session.synthesis_candidates = SETTINGS["candidates"]
-    session.trial_iters = SETTINGS["trial_iters"]
+    session.settings.synthesis_candidates = SETTINGS["candidates"]
+    session.settings.trial_iters = SETTINGS["trial_iters"]
     return session
 
 

@@ -13,6 +13,8 @@ from squidgets3d.engine._editor import DragHandle as DragHandle
 from squidgets3d.engine._editor import Editor as Editor
 from squidgets3d.engine._editor import EditOutcome as EditOutcome
 from squidgets3d.engine._records import EDIT_KINDS as EDIT_KINDS
+from squidgets3d.engine._records import AlternateEdit as AlternateEdit
+from squidgets3d.engine._records import AlternateMatch as AlternateMatch
 from squidgets3d.engine._records import EditKind as EditKind
 from squidgets3d.engine._records import EditRecord as EditRecord
 from squidgets3d.engine._records import Feedback as Feedback

@@ -1,23 +1,17 @@
-"""The bookmark steps of a `Session`: strokes on canvases, restores, chains, scrubs.
-
-A mixin of `Session` (docs/bookmarks.md): it works on the session's board, curves,
-selection, editor and history through the attributes and helpers declared below, which
-`Session` defines.
-"""
+"""The bookmark steps of a `Session`: strokes on canvases, restores, chains, scrubs
+(docs/bookmarks.md), and the same steps as actions. A part of the session: it works on the
+session's `Workspace` (board, curves, selection, editor, history, records)."""
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
 from dataclasses import replace
 
 import mujoco
 import numpy as np
 
-from scenes import Scene
 from squidgets3d.bookmarks import (
-    Board,
     Bookmark,
     Canvas,
     Chain,
@@ -30,124 +24,98 @@ from squidgets3d.bookmarks import (
     with_values,
 )
 from squidgets3d.curves import SquidgetCurve, attribute_joints
-from squidgets3d.document import SessionState
 from squidgets3d.engine._canvas_gesture import canvas_gesture
-from squidgets3d.engine._editor import Editor, EditOutcome
+from squidgets3d.engine._editor import EditOutcome
 from squidgets3d.engine._records import EditRecord
-from squidgets3d.engine._selection import _click_match, _Selection, _subsample
-from squidgets3d.engine._shown_curves import ShownCurves
+from squidgets3d.engine._selection import Selection, click_match, subsample
 from squidgets3d.engine._stroke import Stroke
+from squidgets3d.engine._workspace import Workspace
 from squidgets3d.errors import InputError
 from squidgets3d.events import chain_argument, scrub_argument
-from squidgets3d.matching import CurveMatch, MatchWeights
+from squidgets3d.matching import CurveMatch
 
 # A bookmark keeps at most this many points of the stroke it was drawn with.
 BOOKMARK_POINTS = 64
 
 
 class BookmarkSteps:
-    """Bookmark gestures and chain interpolation, on the state `Session` keeps."""
+    """Bookmark gestures and chain interpolation, on a session's `Workspace`."""
 
-    scene: Scene
-    model: mujoco.MjModel
-    data: mujoco.MjData
-    board: Board
-    shown: ShownCurves
-    editor: Editor
-    disabled_constraints: frozenset[str]
-    stroke_points: int
-    _selection: _Selection | None
-    _nothing: bool
-
-    @property
-    def curves(self) -> list[SquidgetCurve]:
-        raise NotImplementedError  # Session's property (this class is mixed into Session)
-
-    @property
-    def state(self) -> SessionState:
-        raise NotImplementedError  # Session's property (this class is mixed into Session)
-
-    @property
-    def qpos(self) -> np.ndarray:
-        raise NotImplementedError  # Session's property
-
-    _commit: Callable[[str, SessionState], None]
-    _set_board: Callable[[Board], None]
-    _set_pose: Callable[[np.ndarray], None]
-    _record: Callable[..., EditRecord]
-    _weights: Callable[[str], MatchWeights]
+    def __init__(self, ws: Workspace) -> None:
+        self.ws = ws
 
     # ---------------------------------------------------------------- bookmarks
-    def _canvas_taking(self, points: np.ndarray) -> Canvas | None:
+    def canvas_taking(self, points: np.ndarray) -> Canvas | None:
         """The visible canvas a stroke is drawn on (the nearest, if several), or None."""
-        taking = [c for c in self.board.visible_canvases() if c.takes(points)]
+        taking = [c for c in self.ws.doc.board.visible_canvases() if c.takes(points)]
         if not taking:
             return None
         return min(taking, key=lambda c: float(np.mean(np.abs(c.plane_coords(points)[1]))))
 
-    def _canvas_stroke(self, stroke: Stroke, canvas: Canvas) -> EditRecord:
-        points = _subsample(stroke.points, self.stroke_points)
+    def canvas_stroke(self, stroke: Stroke, canvas: Canvas) -> EditRecord:
+        points = subsample(stroke.points, self.ws.settings.stroke_points)
         time = stroke.times[-1]
         gesture = canvas_gesture(
-            self.board,
+            self.ws.doc.board,
             canvas,
             points,
             click=stroke.click,
-            model=self.model,
-            eye=self.shown.tracked_eye,
-            weights=self._weights("select"),
+            model=self.ws.model,
+            eye=self.ws.shown.tracked_eye,
+            weights=self.ws.weights("select"),
         )
-        q = self.qpos
         if gesture is None:
-            self._nothing = True
-            return self._record(time, "nothing_selected", stroke, None, q, q, None)
-        self._nothing = False
+            self.ws.picked.nothing = True
+            return self.ws.record(time, "nothing_selected", stroke=stroke)
+        self.ws.picked.nothing = False
         if gesture.kind == "bookmark":
             assert gesture.points is not None
-            return self._new_bookmark(time, stroke, canvas, gesture.points)
+            return self.new_bookmark(time, stroke, canvas, gesture.points)
         if gesture.kind == "chain":
-            return self._new_chain(time, stroke, canvas, gesture.names)
+            return self.new_chain(time, stroke, canvas, gesture.names)
         if gesture.kind in ("delete_bookmark", "delete_chain"):
             kind = "bookmark" if gesture.kind == "delete_bookmark" else "chain"
-            return self._delete(time, stroke, kind, gesture.names[0])
+            return self.delete(time, stroke, kind, gesture.names[0])
         name = gesture.names[0]
         prefix = "bookmark:" if gesture.kind == "restore" else "chain:"
-        index = next(i for i, c in enumerate(self.curves) if c.name == prefix + name)
-        match = _click_match(index, self.curves[index].world_points(self.data), points[-1])
+        index = self.ws.curve_index(prefix + name)
+        match = click_match(index, self.ws.curves[index].world_points(self.ws.data), points[-1])
         if gesture.energy is not None:
             match = replace(match, energy=gesture.energy, click=False)
-        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
+        self.ws.picked.selection = Selection(index, match, [], pending=False, applied_edit=False)
         if gesture.kind == "restore":
-            return self._restore_bookmark(time, stroke, name, match)
+            return self.restore_bookmark(time, stroke, name, match)
         assert gesture.parameter is not None
-        return self._scrub(time, stroke, name, gesture.parameter, match)
+        return self.scrub(time, stroke, name, gesture.parameter, match)
 
-    def _activate(self, time: float, stroke: Stroke | None, m: CurveMatch) -> EditRecord:
+    def activate(self, time: float, stroke: Stroke | None, m: CurveMatch) -> EditRecord:
         """A bookmark curve was selected or manipulated: restore it, or scrub a chain to
         the stroke's end."""
-        item = board_item(self.curves[m.index].name)
+        item = board_item(self.ws.curves[m.index].name)
         assert item is not None
         if item[0] == "bookmark":
-            return self._restore_bookmark(time, stroke, item[1], m)
+            return self.restore_bookmark(time, stroke, item[1], m)
         end = stroke.points[-1] if stroke is not None else m.stroke_points[-1]
-        parameter = closest_parameter(self.board.path(item[1]), np.asarray(end))
-        return self._scrub(time, stroke, item[1], parameter, m)
+        parameter = closest_parameter(self.ws.doc.board.path(item[1]), np.asarray(end))
+        return self.scrub(time, stroke, item[1], parameter, m)
 
-    def _restore_bookmark(
+    def restore_bookmark(
         self, time: float, stroke: Stroke | None, name: str, m: CurveMatch
     ) -> EditRecord:
-        bookmark = self.board.bookmark(name)
-        state, before = self.state, self.qpos
-        target = with_values(self.model, before, bookmark.qpos, bookmark.joints)
-        outcome = self.editor.restore(
-            self.scene,
+        bookmark = self.ws.doc.board.bookmark(name)
+        state, before = self.ws.state, self.ws.qpos
+        target = with_values(self.ws.model, before, bookmark.qpos, bookmark.joints)
+        outcome = self.ws.editor.restore(
+            self.ws.scene,
             target,
-            self.curves[m.index],
-            disabled_constraints=self.disabled_constraints,
+            self.ws.curves[m.index],
+            disabled_constraints=self.ws.doc.disabled_constraints,
         )
-        self._set_pose(outcome.qpos)
-        self._commit(f"restore:{name}", state)
-        return self._record(time, "restore", stroke, m, before, self.qpos, outcome, subject=name)
+        self.ws.set_pose(outcome.qpos)
+        self.ws.commit(f"restore:{name}", state)
+        return self.ws.record(
+            time, "restore", stroke=stroke, match=m, before=before, outcome=outcome, subject=name
+        )
 
     def chain_pose(
         self, chain: str, parameter: float, base: np.ndarray | None = None
@@ -155,11 +123,11 @@ class BookmarkSteps:
         """(nq,) the blend of a chain at `parameter` in [0, 1] on `base` (default: the pose
         now), before the constraints: the two bookmarks around it, blended (hinges
         linearly, quaternions by slerp) over the joints both store."""
-        point = self.board.chain_point(chain, parameter)
-        a, b = self.board.bookmark(point.first), self.board.bookmark(point.second)
+        point = self.ws.doc.board.chain_point(chain, parameter)
+        a, b = self.ws.doc.board.bookmark(point.first), self.ws.doc.board.bookmark(point.second)
         joints = tuple(j for j in a.joints if j in set(b.joints))
-        base = self.qpos if base is None else base
-        return blend(self.model, base, a.qpos, b.qpos, point.weight, joints)
+        base = self.ws.qpos if base is None else base
+        return blend(self.ws.model, base, a.qpos, b.qpos, point.weight, joints)
 
     def chain_sequence(
         self, chain: str, *, per_segment: int = 4, duration: float = 2.0
@@ -174,27 +142,27 @@ class BookmarkSteps:
             raise InputError(f"per_segment: expected an integer >= 1, got {per_segment!r}")
         if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
             raise InputError(f"duration: expected a number of seconds > 0, got {duration!r}")
-        marks = self.board.bookmark_parameters(chain)  # unknown chain: InputError
+        marks = self.ws.doc.board.bookmark_parameters(chain)  # unknown chain: InputError
         params = [float(marks[0])]
         for a, b in itertools.pairwise(marks):
             params += [float(a + (b - a) * k / per_segment) for k in range(1, per_segment)]
             params.append(float(b))
-        base = self.qpos
+        base = self.ws.qpos
         return [
-            (f"{chain}@{p:.3f}", self._chain_restore(chain, p, base).qpos, p * float(duration))
+            (f"{chain}@{p:.3f}", self.chain_restore(chain, p, base).qpos, p * float(duration))
             for p in params
         ]
 
-    def _chain_restore(self, chain: str, parameter: float, base: np.ndarray) -> EditOutcome:
-        curve = next(c for c in self.curves if c.name == f"chain:{chain}")
-        return self.editor.restore(
-            self.scene,
+    def chain_restore(self, chain: str, parameter: float, base: np.ndarray) -> EditOutcome:
+        curve = next(c for c in self.ws.curves if c.name == f"chain:{chain}")
+        return self.ws.editor.restore(
+            self.ws.scene,
             self.chain_pose(chain, parameter, base),
             curve,
-            disabled_constraints=self.disabled_constraints,
+            disabled_constraints=self.ws.doc.disabled_constraints,
         )
 
-    def _scrub(
+    def scrub(
         self,
         time: float,
         stroke: Stroke | None,
@@ -202,133 +170,128 @@ class BookmarkSteps:
         parameter: float,
         m: CurveMatch | None,
     ) -> EditRecord:
-        state, before = self.state, self.qpos
-        outcome = self._chain_restore(name, parameter, before)
-        self._set_pose(outcome.qpos)
-        chain = self.board.chain(name)
-        self._set_board(self.board.with_chain(replace(chain, parameter=parameter)))
-        self._commit(f"scrub:{name}", state)
-        return self._record(
+        state, before = self.ws.state, self.ws.qpos
+        outcome = self.chain_restore(name, parameter, before)
+        self.ws.set_pose(outcome.qpos)
+        chain = self.ws.doc.board.chain(name)
+        self.ws.set_board(self.ws.doc.board.with_chain(replace(chain, parameter=parameter)))
+        self.ws.commit(f"scrub:{name}", state)
+        return self.ws.record(
             time,
             "scrub",
-            stroke,
-            m,
-            before,
-            self.qpos,
-            outcome,
+            stroke=stroke,
+            match=m,
+            before=before,
+            outcome=outcome,
             subject=name,
             curve=f"chain:{name}",
         )
 
-    def _canvas_joints(self, canvas: Canvas) -> tuple[str, ...]:
-        ids = sorted(attribute_joints(self.scene, canvas.attributes))
-        return tuple(mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ids)
+    def canvas_joints(self, canvas: Canvas) -> tuple[str, ...]:
+        ids = sorted(attribute_joints(self.ws.scene, canvas.attributes))
+        return tuple(mujoco.mj_id2name(self.ws.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ids)
 
-    def _new_bookmark(
+    def new_bookmark(
         self, time: float, stroke: Stroke | None, canvas: Canvas, points: np.ndarray
     ) -> EditRecord:
-        state, q = self.state, self.qpos
-        name = self.board.new_name("bookmark")
+        state, q = self.ws.state, self.ws.qpos
+        name = self.ws.doc.board.new_name("bookmark")
         bookmark = Bookmark(
-            name, canvas.name, _subsample(points, BOOKMARK_POINTS), q, self._canvas_joints(canvas)
+            name, canvas.name, subsample(points, BOOKMARK_POINTS), q, self.canvas_joints(canvas)
         )
-        self._set_board(self.board.with_bookmark(bookmark))
-        self._commit(f"bookmark:{name}", state)
-        self._selection = None
-        return self._record(
-            time, "bookmark", stroke, None, q, q, None, subject=name, curve=f"bookmark:{name}"
+        self.ws.set_board(self.ws.doc.board.with_bookmark(bookmark))
+        self.ws.commit(f"bookmark:{name}", state)
+        self.ws.picked.selection = None
+        return self.ws.record(
+            time, "bookmark", stroke=stroke, subject=name, curve=f"bookmark:{name}"
         )
 
-    def _new_chain(
+    def new_chain(
         self, time: float, stroke: Stroke | None, canvas: Canvas, names: tuple[str, ...]
     ) -> EditRecord:
-        state, q = self.state, self.qpos
-        name = self.board.new_name("chain")
-        self._set_board(self.board.with_chain(Chain(name, canvas.name, names)))
-        self._commit(f"chain:{name}", state)
-        index = next(i for i, c in enumerate(self.curves) if c.name == f"chain:{name}")
-        world = self.curves[index].world_points(self.data)
+        state = self.ws.state
+        name = self.ws.doc.board.new_name("chain")
+        self.ws.set_board(self.ws.doc.board.with_chain(Chain(name, canvas.name, names)))
+        self.ws.commit(f"chain:{name}", state)
+        index = self.ws.curve_index(f"chain:{name}")
+        world = self.ws.curves[index].world_points(self.ws.data)
         # selected where the stroke ended; made by an action, at the path's start
-        match = _click_match(index, world, stroke.points[-1] if stroke is not None else world[0])
-        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
-        return self._record(
-            time, "chain", stroke, None, q, q, None, subject=name, curve=f"chain:{name}"
-        )
+        match = click_match(index, world, stroke.points[-1] if stroke is not None else world[0])
+        self.ws.picked.selection = Selection(index, match, [], pending=False, applied_edit=False)
+        return self.ws.record(time, "chain", stroke=stroke, subject=name, curve=f"chain:{name}")
 
-    def _delete(self, time: float, stroke: Stroke | None, kind: str, name: str) -> EditRecord:
-        state, q = self.state, self.qpos
+    def delete(self, time: float, stroke: Stroke | None, kind: str, name: str) -> EditRecord:
+        state = self.ws.state
         board = (
-            self.board.without_bookmark(name)
+            self.ws.doc.board.without_bookmark(name)
             if kind == "bookmark"
-            else self.board.without_chain(name)
+            else self.ws.doc.board.without_chain(name)
         )  # an unknown name raises InputError, nothing changed
-        self._set_board(board)
-        self._commit(f"delete:{name}", state)
-        return self._record(
-            time, "delete", stroke, None, q, q, None, subject=name, curve=f"{kind}:{name}"
-        )
+        self.ws.set_board(board)
+        self.ws.commit(f"delete:{name}", state)
+        return self.ws.record(time, "delete", stroke=stroke, subject=name, curve=f"{kind}:{name}")
 
-    def _new_canvas(self, time: float) -> EditRecord:
-        curve = self._selected_for_canvas("new_canvas")
-        eye = self._eye_now()
-        state, q = self.state, self.qpos
-        name = self.board.new_name("canvas")
+    def new_canvas(self, time: float) -> EditRecord:
+        curve = self.selected_for_canvas("new_canvas")
+        eye = self.ws.shown.viewer_eye()
+        state = self.ws.state
+        name = self.ws.doc.board.new_name("canvas")
         canvas = canvas_facing(
-            name, eye, curve.world_points(self.data).mean(axis=0), tuple(curve.joint_names)
+            name, eye, curve.world_points(self.ws.data).mean(axis=0), tuple(curve.joint_names)
         )
-        self._set_board(self.board.with_canvas(canvas))
-        self._commit(f"canvas:{name}", state)
-        return self._record(time, "canvas", None, None, q, q, None, subject=name)
+        self.ws.set_board(self.ws.doc.board.with_canvas(canvas))
+        self.ws.commit(f"canvas:{name}", state)
+        return self.ws.record(time, "canvas", subject=name)
 
     # ------------------------------------------------- the same steps as actions
-    def _shown_canvas(self, action: str, name: str) -> Canvas:
+    def shown_canvas(self, action: str, name: str) -> Canvas:
         """The canvas `name` (unknown: InputError listing the known ones), which must be
         shown: a hidden canvas's bookmarks and chains are not selectable."""
-        canvas = self.board.canvas(name)
+        canvas = self.ws.doc.board.canvas(name)
         if not canvas.visible:
             raise InputError(
                 f"{action}: canvas {name!r} is hidden; show it first (toggle_canvas {name})"
             )
         return canvas
 
-    def _bookmark_pose(self, time: float, canvas_name: str) -> EditRecord:
+    def bookmark_pose(self, time: float, canvas_name: str) -> EditRecord:
         """`bookmark_pose <canvas>`: the pose now as a new bookmark on the canvas, its
         glyph at a free spot (`free_glyph`); otherwise exactly a drawn bookmark."""
-        canvas = self._shown_canvas("bookmark_pose", canvas_name)
-        marks, chains = self.board.on_canvas(canvas.name)
-        taken = [b.points for b in marks] + [self.board.path(c) for c in chains]
-        self._nothing = False
-        return self._new_bookmark(time, None, canvas, free_glyph(canvas, taken))
+        canvas = self.shown_canvas("bookmark_pose", canvas_name)
+        marks, chains = self.ws.doc.board.on_canvas(canvas.name)
+        taken = [b.points for b in marks] + [self.ws.doc.board.path(c) for c in chains]
+        self.ws.picked.nothing = False
+        return self.new_bookmark(time, None, canvas, free_glyph(canvas, taken))
 
-    def _chain_bookmarks(self, time: float, argument: str) -> EditRecord:
+    def chain_bookmarks(self, time: float, argument: str) -> EditRecord:
         """`chain_bookmarks a,b,...`: those bookmarks (one canvas, this order) chained, as a
         stroke crossing them would."""
         names = chain_argument(argument)
-        marks = [self.board.bookmark(n) for n in names]  # unknown: InputError, known listed
+        marks = [self.ws.doc.board.bookmark(n) for n in names]  # unknown: InputError, known listed
         canvases = sorted({b.canvas for b in marks})
         if len(canvases) != 1:
             on = ", ".join(f"{b.name} on {b.canvas}" for b in marks)
             raise InputError(f"chain_bookmarks: the bookmarks must be on one canvas; got {on}")
-        canvas = self._shown_canvas("chain_bookmarks", canvases[0])
-        self._nothing = False
-        return self._new_chain(time, None, canvas, names)
+        canvas = self.shown_canvas("chain_bookmarks", canvases[0])
+        self.ws.picked.nothing = False
+        return self.new_chain(time, None, canvas, names)
 
-    def _scrub_chain(self, time: float, argument: str) -> EditRecord:
+    def scrub_chain(self, time: float, argument: str) -> EditRecord:
         """`scrub_chain <chain>=<p>`: the chain's parameter set to p and the pose to the
         chain's blend there (through the constraints), as a stroke along it would; the
         chain is selected."""
         name, parameter = scrub_argument(argument)
-        chain = self.board.chain(name)  # unknown: InputError listing the known ones
-        self._shown_canvas("scrub_chain", chain.canvas)
-        index = next(i for i, c in enumerate(self.curves) if c.name == f"chain:{name}")
-        path = self.board.path(chain)
+        chain = self.ws.doc.board.chain(name)  # unknown: InputError listing the known ones
+        self.shown_canvas("scrub_chain", chain.canvas)
+        index = self.ws.curve_index(f"chain:{name}")
+        path = self.ws.doc.board.path(chain)
         point = _path_point(path, parameter)
-        match = _click_match(index, self.curves[index].world_points(self.data), point)
-        self._selection = _Selection(index, match, [], pending=False, applied_edit=False)
-        self._nothing = False
-        return self._scrub(time, None, name, parameter, match)
+        match = click_match(index, self.ws.curves[index].world_points(self.ws.data), point)
+        self.ws.picked.selection = Selection(index, match, [], pending=False, applied_edit=False)
+        self.ws.picked.nothing = False
+        return self.scrub(time, None, name, parameter, match)
 
-    def _new_canvas_at(self, time: float, hand: str, aim: np.ndarray | None) -> EditRecord:
+    def new_canvas_at(self, time: float, hand: str, aim: np.ndarray | None) -> EditRecord:
         """`new_canvas_at <hand>`: as `new_canvas`, centred at `aim` [m] (the hand's last
         tracked aim position; None: InputError), facing the eye."""
         if aim is None:
@@ -336,25 +299,22 @@ class BookmarkSteps:
                 f"new_canvas_at {hand}: no tracked sample of the {hand} controller yet; "
                 "the canvas goes where that hand last pointed"
             )
-        curve = self._selected_for_canvas("new_canvas_at")
-        eye = self._eye_now()
-        state, q = self.state, self.qpos
-        name = self.board.new_name("canvas")
+        curve = self.selected_for_canvas("new_canvas_at")
+        eye = self.ws.shown.viewer_eye()
+        state = self.ws.state
+        name = self.ws.doc.board.new_name("canvas")
         canvas = canvas_at(name, eye, aim, tuple(curve.joint_names))
-        self._set_board(self.board.with_canvas(canvas))
-        self._commit(f"canvas:{name}", state)
-        return self._record(time, "canvas", None, None, q, q, None, subject=name)
+        self.ws.set_board(self.ws.doc.board.with_canvas(canvas))
+        self.ws.commit(f"canvas:{name}", state)
+        return self.ws.record(time, "canvas", subject=name)
 
-    def _selected_for_canvas(self, action: str) -> SquidgetCurve:
-        sel = self._selection
-        if sel is None or self.curves[sel.index].kind == "bookmark":
+    def selected_for_canvas(self, action: str) -> SquidgetCurve:
+        sel = self.ws.picked.selection
+        if sel is None or self.ws.curves[sel.index].kind == "bookmark":
             raise InputError(
                 f"{action}: select a curve first; the canvas stores that curve's attributes"
             )
-        return self.curves[sel.index]
-
-    def _eye_now(self) -> np.ndarray:
-        return self.shown.viewer_eye()
+        return self.ws.curves[sel.index]
 
 
 def _path_point(path: np.ndarray, parameter: float) -> np.ndarray:

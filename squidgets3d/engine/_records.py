@@ -34,6 +34,23 @@ EditKind = Literal[
 EDIT_KINDS: tuple[str, ...] = get_args(EditKind)
 
 
+@dataclass(frozen=True, kw_only=True)
+class AlternateMatch:
+    """A next candidate of a selection: a curve (by name) and its match energy."""
+
+    curve: str
+    energy: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class AlternateEdit:
+    """A next-best distinct one-stroke edit: a curve (by name) and its score [m] (the solved
+    curve's distance to the stroke; lower is better)."""
+
+    curve: str
+    score: float
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class SolveSummary:
     """The editor's report for one edit.
@@ -64,7 +81,7 @@ class SelectionReport:
     hypothesis: the correspondence used ("matched", "forward", "reverse"); score: [m] the
     solved curve's distance to the stroke (lower is better); coverage: share of the curve
     the correspondence claims; vertices (v,) and targets (v, 3) [m]: what the solve moved
-    where; alternatives: the next-best distinct edits, (curve name, score [m]), best first;
+    where; alternatives: the next-best distinct edits (`AlternateEdit`), best first;
     blocked_by: on a stroke that selected nothing, the enabled constraints without which
     the nearest edit (this one) would have reached the stroke (e.g. "planted_feet").
     """
@@ -77,7 +94,7 @@ class SelectionReport:
     coverage: float
     vertices: np.ndarray = field(repr=False)
     targets: np.ndarray = field(repr=False)
-    alternatives: tuple[tuple[str, float], ...] = ()
+    alternatives: tuple[AlternateEdit, ...] = ()
     blocked_by: tuple[str, ...] = ()
 
 
@@ -93,10 +110,10 @@ class EditRecord:
     set to a scene keyframe), "save" (the session file written: `subject` its file name),
     "export" (the keyframes file written: `subject` its file name). `subject` names what a
     bookmark, canvas or constraint step is about ("bookmark_1", "chain_1", "poses", "grips").
-    `curve` is the
-    selected curve's name (None when nothing was selected), `energy` its match energy,
-    `alternates` the next-best (name, energy) pairs. `qpos_before`/`qpos_after` (nq,) are
-    equal for steps that do not edit; `solve` and `plausibility` are None for them.
+    `curve` is the selected curve's name (None when nothing was selected), `energy` its
+    match energy, `alternates` the next candidates (`AlternateMatch`: name and energy), best
+    first. `qpos_before`/`qpos_after` (nq,) are equal for steps that do not edit; `solve`
+    and `plausibility` are None for them.
     `plausibility` is the report on `qpos_after` with foot slip measured from `qpos_before`.
     `selection` tells how a one-stroke edit (or its correction) chose its curve.
     """
@@ -107,7 +124,7 @@ class EditRecord:
     stroke: Stroke | None
     curve: str | None
     energy: float | None
-    alternates: tuple[tuple[str, float], ...]
+    alternates: tuple[AlternateMatch, ...]
     solve: SolveSummary | None
     qpos_before: np.ndarray = field(repr=False)
     qpos_after: np.ndarray = field(repr=False)

@@ -1,4 +1,5 @@
-"""What the session's parts share: the selection, a drag in progress, small helpers."""
+"""The selection state the session's parts share (`Picked`), a drag in progress (`Drag`),
+and the small match helpers they use."""
 
 from __future__ import annotations
 
@@ -13,7 +14,10 @@ from squidgets3d.polyline import closest_points_on_polyline
 
 
 @dataclass
-class _Selection:
+class Selection:
+    """The selected curve (`index` into the shown curves), its match and the next
+    candidates."""
+
     index: int
     match: CurveMatch
     alternates: list[CurveMatch]
@@ -22,7 +26,9 @@ class _Selection:
 
 
 @dataclass
-class _Drag:
+class Drag:
+    """A select-drag (or chain scrub) in progress, held by one hand."""
+
     hand: str
     index: int
     points: np.ndarray  # (v,) dragged vertex indices
@@ -37,19 +43,41 @@ class _Drag:
     parameter: float = 0.0
 
 
-def _subsample(points: np.ndarray, k: int) -> np.ndarray:
+@dataclass
+class Picked:
+    """What is picked now: the selection (None: nothing), whether the last attempt
+    selected nothing, and the live match of the stroke being drawn (curve name, energy)."""
+
+    selection: Selection | None = None
+    nothing: bool = False
+    live: tuple[str, float] | None = None
+
+    def select(self, selection: Selection | None) -> None:
+        """A new selection (None: cleared); the last attempt did select something."""
+        self.selection, self.nothing = selection, False
+
+    def select_nothing(self) -> None:
+        """A stroke selected nothing: the selection is cleared and the view says so."""
+        self.selection, self.nothing = None, True
+
+    def clear(self) -> None:
+        """Nothing selected, nothing reported, no live match (a new workflow or document)."""
+        self.selection, self.nothing, self.live = None, False, None
+
+
+def subsample(points: np.ndarray, k: int) -> np.ndarray:
     """At most k rows of points, evenly by index, keeping both ends (deterministic)."""
     if points.shape[0] <= k:
         return points
     return points[np.unique(np.linspace(0, points.shape[0] - 1, k).round().astype(int))]
 
 
-def _reindexed(m: CurveMatch, index: int) -> CurveMatch:
+def reindexed(m: CurveMatch, index: int) -> CurveMatch:
     """The same match pointing at curve `index` of a new curve list."""
     return replace(m, index=index)
 
 
-def _click_match(index: int, world: np.ndarray, point: np.ndarray) -> CurveMatch:
+def click_match(index: int, world: np.ndarray, point: np.ndarray) -> CurveMatch:
     """A one-correspondence match: the nearest point of polyline `world` (k, 3) to `point`."""
     closest, params, distances = closest_points_on_polyline(world, point)
     transform = np.eye(4)

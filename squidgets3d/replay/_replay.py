@@ -159,7 +159,7 @@ def _edit_entry(index: int, record: EditRecord, curve: SquidgetCurve | None) -> 
         "curve_kind": curve.kind if curve is not None else None,
         "subject": record.subject,
         "energy": record.energy,
-        "alternates": [{"curve": n, "energy": e} for n, e in record.alternates],
+        "alternates": [{"curve": a.curve, "energy": a.energy} for a in record.alternates],
         "solve": None
         if solve is None
         else {
@@ -186,7 +186,7 @@ def _selection_entry(sel: SelectionReport) -> dict[str, Any]:
         "hypothesis": sel.hypothesis,
         "score": sel.score,
         "coverage": sel.coverage,
-        "alternatives": [{"curve": n, "score": v} for n, v in sel.alternatives],
+        "alternatives": [{"curve": a.curve, "score": a.score} for a in sel.alternatives],
         "blocked_by": list(sel.blocked_by),
     }
 

@@ -112,10 +112,10 @@ def test_one_stroke_selects_and_fits() -> None:
     assert sel.score < 2 * MM and set(sel.joints) >= {"right_elbow", "left_elbow"}
     assert sel.attributes == ("right_arm", "left_arm", "spine", "axe")
     assert sel.targets.shape == (sel.vertices.size, 3) and 0.0 < sel.coverage <= 1.0
-    names = [name for name, _ in sel.alternatives]
-    assert names == [name for name, _ in record.alternates][: len(names)]
+    names = [a.curve for a in sel.alternatives]
+    assert names == [a.curve for a in record.alternates][: len(names)]
     assert "rig:axe_handle" not in names and len(set(names)) == len(names)
-    scores = [score for _, score in sel.alternatives]
+    scores = [a.score for a in sel.alternatives]
     assert scores == sorted(scores) and all(score > sel.score for score in scores)
     assert record.alternates  # next candidate has somewhere to go (unsolved matches too)
 
@@ -247,7 +247,7 @@ def test_next_candidate_replaces_the_edit() -> None:
     _, target = handle_points()
     session = new_session()
     (first,) = session.feed_all(stroke_events(dense(target), 0.1))
-    second_name = first.alternates[0][0]
+    second_name = first.alternates[0].curve
     (corr,) = session.feed_all([button(2.0, "a"), release(2.01)])
     assert corr.kind == "correction" and corr.curve == second_name
     np.testing.assert_array_equal(corr.qpos_before, first.qpos_before)

@@ -15,7 +15,7 @@ import scenes
 from squidgets3d.bookmarks import GLYPH_CLEARANCE, Board
 from squidgets3d.engine import Session
 from squidgets3d.errors import InputError
-from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
+from squidgets3d.events import ACTIONS, ActionEvent, ControllerSample, HeadSample, Pose
 from squidgets3d.persistence import read_session_file
 from squidgets3d.recording import RecordingHeader, RecordingWriter
 from squidgets3d.replay import read_keyframes, replay
@@ -292,7 +292,7 @@ def test_save_writes_the_session_file_and_export_the_keyframes_beside_it(tmp_pat
 def test_unknown_actions_at_apply_time_list_the_known_ones() -> None:
     s = new("stance").session
     with pytest.raises(InputError, match=r"unknown action 'fly'; known: \[.*'bookmark_pose'"):
-        s._action(1.0, "fly", None)  # what a button table naming no action would reach
+        s.actions.run(1.0, "fly", None)  # what a button table naming no action would reach
 
 
 # ---------------------------------------------------------------------- replay
@@ -343,3 +343,8 @@ def assert_boards_close(a: Board, b: Board) -> None:
     ]
     for x, y in zip(a.chains, b.chains, strict=True):
         assert abs(x.parameter - y.parameter) <= TOL
+
+
+def test_every_action_has_one_handler_in_the_table() -> None:
+    s = new("stance").session
+    assert set(s.actions.table) == {*ACTIONS, "cycle_workflow"}

@@ -20,7 +20,7 @@ def test_next_candidate_corrects_the_wrong_pick() -> None:
     check_selection(rep)  # feet let go, rig:left_leg first, then the correction to rig:right_leg
     toggle, wrong, corrected = rep.edits
     assert toggle.subject == "planted_feet" and wrong.selection is not None
-    assert any(name == "rig:right_leg" for name, _ in wrong.alternates)
+    assert any(a.curve == "rig:right_leg" for a in wrong.alternates)
     # the correction starts from the pose before the wrong edit (that edit is undone)
     assert np.array_equal(corrected.qpos_before, wrong.qpos_before)
     assert corrected.stroke == wrong.stroke
