@@ -270,6 +270,15 @@ def test_why_not_converged_names_what_the_record_holds() -> None:
     assert "right_arm" in (why_not_converged(entry) or "")
     held = {**entry, "selection": {"blocked_by": ["planted_feet"], "attributes": []}}
     assert (why_not_converged(held) or "").startswith("held by planted_feet 12.3 mm")
+    # switched off alone, grips gets the curve to 3.1 mm, balance to 12.0 (no closer)
+    fits = {"blocked_by": [], "attributes": ["right_arm"], "fit_without": {"grips": 0.0031}}
+    fits["fit_without"]["balance"] = 0.0120
+    line = why_not_converged({**entry, "selection": fits}) or ""
+    assert "grips holds it back (grips off: 3.1 mm); beyond that, moving right_arm" in line
+    assert "balance" not in line
+    fits["fit_without"]["grips"] = 0.0004  # within the solve's tolerance: it converges
+    line = why_not_converged({**entry, "selection": fits}) or ""
+    assert line.startswith("held by grips 12.3 mm") and "the solve converges" in line
     limit = {**entry, "plausibility": {"joint_limit_margin": 0.001, "tightest_joint": "knee"}}
     assert (why_not_converged(limit) or "").startswith("knee is at its joint limit")
     out_of_iterations = {**entry, "solve": {**solve, "status": "max_iters"}}

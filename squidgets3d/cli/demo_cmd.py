@@ -163,9 +163,9 @@ def edit_label(entry: dict[str, Any]) -> str:
 
 def why_not_converged(entry: dict[str, Any]) -> str | None:
     """One line on why an edit of the report (docs/replay.md) did not converge, from what
-    its record holds: the constraints the one-stroke search found holding it (`selection`'s
-    `blocked_by`), the solve's status, a joint or the balance at its limit; None when it
-    converged or is not a solve."""
+    its record holds: the constraints holding it (`selection`'s `blocked_by`, or its
+    `fit_without`: the fit with each switched off alone), the solve's status, a joint or
+    the balance at its limit; None when it converged or is not a solve."""
     from squidgets3d.solve import DEFAULT_TOL
 
     solve = entry["solve"]
@@ -175,9 +175,26 @@ def why_not_converged(entry: dict[str, Any]) -> str | None:
         f"{solve['fit_max'] * 1e3:.1f} mm from the stroke "
         f"(converging means within {DEFAULT_TOL * 1e3:g} mm)"
     )
-    held = (entry.get("selection") or {}).get("blocked_by") or []
+    selection = entry.get("selection") or {}
+    held = selection.get("blocked_by") or []  # (on strokes that selected nothing)
     if held:
         return f"held by {', '.join(held)} {off}; switched off, the curve reaches the stroke"
+    moved = ", ".join(selection.get("attributes") or []) or "its joints"
+    # constraints that, switched off alone, bring the curve closer by more than the
+    # solve's tolerance (`fit_without`)
+    fits = selection.get("fit_without") or {}
+    closer = sorted(
+        (fit, name) for name, fit in fits.items() if fit < solve["fit_max"] - DEFAULT_TOL
+    )
+    if closer and closer[0][0] <= DEFAULT_TOL:
+        return f"held by {closer[0][1]} {off}; switched off, the solve converges"
+    if closer:
+        names = " and ".join(name for _, name in closer)
+        without = ", ".join(f"{name} off: {fit * 1e3:.1f} mm" for fit, name in closer)
+        return (
+            f"{off}; {names} hold{'s' if len(closer) == 1 else ''} it back ({without}); "
+            f"beyond that, moving {moved} brings the curve no closer"
+        )
     if solve["status"] == "fallback":
         return f"the solved pose broke a constraint, so the pose before was kept ({off})"
     if solve["status"] == "qp_failed":
@@ -189,7 +206,6 @@ def why_not_converged(entry: dict[str, Any]) -> str | None:
         return f"{plausibility['tightest_joint']} is at its joint limit, {off}"
     if plausibility.get("balance_margin", np.inf) < AT_BALANCE_EDGE:
         return f"the character is at the edge of its balance, {off}"
-    moved = ", ".join((entry.get("selection") or {}).get("attributes") or []) or "its joints"
     return (
         f"{solve['status']} after {solve['iterations']} iterations {off}; no joint at a limit, "
         f"no constraint violated: with the constraints on, moving {moved} brings the curve "

@@ -324,6 +324,12 @@ class Session:
             grabbed=self.canvas_grab.canvas,
         )
 
+    def fit_without(self, record: EditRecord) -> tuple[tuple[str, float], ...]:
+        """For a one-stroke edit that did not converge: (constraint, largest fit error [m]
+        with it switched off alone) per enabled constraint (`StrokeSteps.fit_without`). Ask
+        right after the edit, while the same constraints are enabled."""
+        return self.strokes.fit_without(record)
+
     # ----------------------------------------------------------------- chains
     def chain_pose(
         self, chain: str, parameter: float, base: np.ndarray | None = None

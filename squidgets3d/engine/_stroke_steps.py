@@ -148,6 +148,35 @@ class StrokeSteps:
             selection=self.selection_report(best, alternates),
         )
 
+    def fit_without(self, record: EditRecord) -> tuple[tuple[str, float], ...]:
+        """What holds back a one-stroke edit that did not converge: per constraint enabled
+        now, the edit's largest fit error [m] with that constraint switched off alone (its
+        solve run again: the vertices `record.selection` names moved to their targets from
+        `record.qpos_before`). () for an edit that converged, for other records, or when the
+        curve is no longer shown. One solve per enabled constraint: computed when asked,
+        not with every edit (a stroke that selected nothing has `selection.blocked_by`)."""
+        ws, sel, solve = self.ws, record.selection, record.solve
+        if record.kind != "one_stroke" or sel is None or solve is None or solve.converged:
+            return ()
+        curve = next((c for c in ws.curves if c.name == sel.curve), None)
+        if curve is None:
+            return ()
+        disabled = ws.doc.disabled_constraints
+        fits = []
+        for name in ws.doc.constraint_names:
+            if name in disabled:
+                continue
+            outcome = ws.editor.edit(
+                ws.scene,
+                record.qpos_before,
+                curve,
+                sel.vertices,
+                sel.targets,
+                disabled_constraints=disabled | {name},
+            )
+            fits.append((name, outcome.fit_max))
+        return tuple(fits)
+
     def selection_report(self, best: Trial, alternates: list[Trial]) -> SelectionReport:
         curves = self.ws.curves
         curve = curves[best.match.index]

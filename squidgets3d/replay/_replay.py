@@ -299,6 +299,10 @@ def replay(
                 index = len(edits) + 1
                 curve = next((c for c in session.curves if c.name == record.curve), None)
                 entry = _edit_entry(index, record, curve)
+                if entry["selection"] is not None and record.kind == "one_stroke":
+                    # asked now, while the constraints the edit was solved with are on
+                    fits = session.fit_without(record)
+                    entry["selection"]["fit_without"] = {name: fit for name, fit in fits}
                 record_ms.append({"index": index, "kind": record.kind, "feed_ms": elapsed})
                 entry["keyframe"] = None
                 entry["pictures"] = None

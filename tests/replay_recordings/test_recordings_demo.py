@@ -21,3 +21,20 @@ def test_demo_blade_on_log_and_pose_plausible() -> None:
     assert np.linalg.norm(blade - np.array(rep.expect["blade_target"])) < 0.01, blade
     assert -1e-3 < blade[2] - rep.site("log_top_centre")[2] < 0.01
     check_plausible(rep)  # grips within 1 mm, feet within 1 mm at the end of the story
+
+
+def test_what_holds_back_the_arm_edit_is_the_grips() -> None:
+    """The demo's right-arm edit stops 5 cm short of its stroke. Switched off alone, the
+    grips (hands on the axe) let the arm get more than 1 cm closer; no other constraint
+    does, and an edit that converged has nothing holding it back."""
+    rep = replay("demo_chop")
+    arm = next(r for r in rep.edits if r.curve == "rig:right_arm")
+    assert arm.solve is not None and not arm.solve.converged and arm.solve.fit_max > 0.04
+    fits = dict(rep.session.fit_without(arm))
+    enabled = rep.session.document.constraint_names
+    assert sorted(fits) == sorted(n for n in enabled if n not in rep.session.disabled_constraints)
+    assert fits["grips"] < arm.solve.fit_max - 0.01, fits
+    others = {n: f for n, f in fits.items() if n != "grips"}
+    assert all(f > arm.solve.fit_max - 0.001 for f in others.values()), others
+    done = next(r for r in rep.edits if r.solve is not None and r.solve.converged)
+    assert rep.session.fit_without(done) == ()
