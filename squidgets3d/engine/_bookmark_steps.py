@@ -327,4 +327,5 @@ def _path_point(path: np.ndarray, parameter: float) -> np.ndarray:
     s = parameter * total
     i = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, seg.size - 1))
     t = 0.0 if seg[i] == 0.0 else float(np.clip((s - cum[i]) / seg[i], 0.0, 1.0))
-    return path[i] + t * (path[i + 1] - path[i])
+    point: np.ndarray = path[i] + t * (path[i + 1] - path[i])
+    return point

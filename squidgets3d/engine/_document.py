@@ -61,7 +61,8 @@ class Document:
     @property
     def qpos(self) -> np.ndarray:
         """(nq,) a copy of the pose now."""
-        return self.data.qpos.copy()
+        qpos: np.ndarray = self.data.qpos.copy()  # (MjData's arrays are Any to mypy)
+        return qpos
 
     @property
     def state(self) -> SessionState:

@@ -69,7 +69,8 @@ def subsample(points: np.ndarray, k: int) -> np.ndarray:
     """At most k rows of points, evenly by index, keeping both ends (deterministic)."""
     if points.shape[0] <= k:
         return points
-    return points[np.unique(np.linspace(0, points.shape[0] - 1, k).round().astype(int))]
+    rows: np.ndarray = points[np.unique(np.linspace(0, points.shape[0] - 1, k).round().astype(int))]
+    return rows
 
 
 def reindexed(m: CurveMatch, index: int) -> CurveMatch:
