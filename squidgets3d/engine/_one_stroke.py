@@ -37,6 +37,11 @@ SYNTHESIS_CANDIDATES = 5
 RETRACE = 2
 # The best trial edits solved to convergence before the choice.
 FINALISTS = 2
+# Besides the FINALISTS, every trial solve that stopped at its iteration limit while already
+# within reach of the stroke (`reaches`) is finished before the choice: it was still
+# closing in, and a long move's trial often is (bench_one_stroke seeds 1 and 2, 128 trials
+# each: exact 85.9 -> 87.5 % and 85.2 -> 86.7 %, fit 62.5 -> 64.1 % and 66.4 -> 67.2 %,
+# group unchanged, no scene and band worse; mean latency +27 % and +8 %).
 # Iterations of the trial solves that rank candidate edits (most solves converge in 2-8;
 # the winner is then solved to convergence).
 TRIAL_ITERS = 3
@@ -143,10 +148,11 @@ class OneStrokeSearch:
             for m in self._retraced(trials[0], points, {t.match.index for t in trials}):
                 trials.extend(self._hypotheses(m, points))
             trials.sort(key=rank)
-        # trial solves stop early: finish the best few, then choose
-        for i in range(min(FINALISTS, len(trials))):
-            if trials[i].outcome.status == "max_iters":
-                trials[i] = self._finished(trials[i], points)
+        # trial solves stop early: finish the best few and those within reach, then choose
+        for i, t in enumerate(trials):
+            finalist = i < FINALISTS or reaches(t.score, points)
+            if finalist and t.outcome.status == "max_iters":
+                trials[i] = self._finished(t, points)
         trials.sort(key=rank)
         if trials:  # the winner's targets re-taken where its solved curve meets the stroke
             refined = self._refined(trials[0], points)
