@@ -9,7 +9,7 @@ chain that is visible all round stays closed; a partly hidden loop's run may wra
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -131,7 +131,17 @@ def _along(
     return out
 
 
-def _runs(local, world, body, which, seen, closed, geoms, parts, kinds) -> Pieces:
+def _runs(
+    local: np.ndarray,
+    world: np.ndarray,
+    body: np.ndarray,
+    which: np.ndarray,
+    seen: np.ndarray,
+    closed: Sequence[bool],
+    geoms: Sequence[int],
+    parts: Sequence[int],
+    kinds: Sequence[int],
+) -> Pieces:
     n = seen.size
     new_piece = np.ones(n, dtype=bool)
     new_piece[1:] = which[1:] != which[:-1]

@@ -54,7 +54,7 @@ def fit_arc_map(
 
 
 @numba.njit(cache=True)
-def _median(x, count):
+def _median(x: np.ndarray, count: int) -> float:
     """``np.median`` of the first ``count > 0`` of ``x`` (NaN-free; sorted in place by
     insertion, the arrays are short: ``np.sort`` would add much to the compile time)."""
     for i in range(1, count):
@@ -65,12 +65,22 @@ def _median(x, count):
         x[j] = value
     half = count // 2
     if count % 2:
-        return x[half]
-    return (x[half - 1] + x[half]) / 2.0
+        return float(x[half])
+    return float((x[half - 1] + x[half]) / 2.0)
 
 
 @numba.njit(cache=True)
-def _fit(s, u, length, open_ends, spacing, signed, penalty, slope_lo, slope_hi):
+def _fit(
+    s: np.ndarray,
+    u: np.ndarray,
+    length: float,
+    open_ends: bool,
+    spacing: float,
+    signed: np.ndarray,
+    penalty: np.ndarray,
+    slope_lo: float,
+    slope_hi: float,
+) -> tuple[float, float, float]:
     """:func:`fit_arc_map` (compiled: numpy's per-call overhead was the cost), returning
     ``(direction, slope, offset)``; ``signed`` the slopes tried (both directions) and
     ``penalty`` their cost factors."""

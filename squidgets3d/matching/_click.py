@@ -78,4 +78,5 @@ def _point_at(polyline: np.ndarray, steps: np.ndarray, s: float) -> np.ndarray:
     cumulative = np.concatenate([[0.0], np.cumsum(steps)])
     i = int(np.clip(np.searchsorted(cumulative, s, side="right") - 1, 0, steps.shape[0] - 1))
     frac = 0.0 if steps[i] <= 0 else (s - cumulative[i]) / steps[i]
-    return polyline[i] + min(max(frac, 0.0), 1.0) * (polyline[i + 1] - polyline[i])
+    point: np.ndarray = polyline[i] + min(max(frac, 0.0), 1.0) * (polyline[i + 1] - polyline[i])
+    return point

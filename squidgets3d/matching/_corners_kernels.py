@@ -12,7 +12,7 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def turn_parts(points, k):
+def turn_parts(points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     """``(sine, cosine)`` ``(n,)`` of the turn at each sample of ``points (n, 3)`` between
     the chords to ``k`` samples back and ahead, times both chords' lengths (0 within ``k`` of
     an end): the turning angle is their ``arctan2``, taken by numpy (numba's differs in the
@@ -31,7 +31,9 @@ def turn_parts(points, k):
 
 
 @numba.njit(cache=True)
-def sharp_peaks(full, half, k, min_angle, sharpness):
+def sharp_peaks(
+    full: np.ndarray, half: np.ndarray, k: int, min_angle: float, sharpness: float
+) -> np.ndarray:
     """The samples where the turn ``full (n,)`` (at scale ``k``) is at least ``min_angle``,
     the largest within ``k`` samples (-1 beyond the ends) and sharp: the turn ``half`` (at
     scale ``k // 2``), its largest within ``k // 2`` samples (0 beyond the ends), is at least

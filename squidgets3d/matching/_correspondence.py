@@ -90,7 +90,16 @@ def match_corners(
 
 
 @numba.njit(cache=True)
-def _corner_dp(a, b, costs, length_p, length_q, corner, shape, margin):
+def _corner_dp(
+    a: np.ndarray,
+    b: np.ndarray,
+    costs: np.ndarray,
+    length_p: float,
+    length_q: float,
+    corner: float,
+    shape: float,
+    margin: float,
+) -> tuple[np.ndarray, float, float]:
     """The DP of :func:`match_corners` (compiled: numpy's per-call overhead was the cost):
     the best chain's ``pairs (c, 2)``, its energy and the shape part of it. Ties go to the
     first in row-major order of (stroke, view) corner, as ``argmin`` would."""

@@ -126,7 +126,7 @@ def score_correspondence(
 
 
 @numba.njit(cache=True)
-def _segment_d2(points, j, x, y, z):
+def _segment_d2(points: np.ndarray, j: int, x: float, y: float, z: float) -> float:
     """Squared distance of ``(x, y, z)`` from segment ``j`` of ``points`` (as
     ``polyline.closest_points_on_polyline`` computes it)."""
     ax, ay, az = points[j, 0], points[j, 1], points[j, 2]
@@ -137,11 +137,12 @@ def _segment_d2(points, j, x, y, z):
     if len2 > 0.0:
         t = min(max((rx * bx + ry * by + rz * bz) / len2, 0.0), 1.0)
     dx, dy, dz = rx - t * bx, ry - t * by, rz - t * bz
-    return dx * dx + dy * dy + dz * dz
+    d2: float = dx * dx + dy * dy + dz * dz
+    return d2
 
 
 @numba.njit(cache=True)
-def _curve_distances(points, probes):
+def _curve_distances(points: np.ndarray, probes: np.ndarray) -> np.ndarray:
     """Distances ``(k,)`` of ``probes (k, 3)`` from the polyline ``points (m >= 2, 3)``."""
     out = np.empty(probes.shape[0])
     for k in range(probes.shape[0]):
@@ -153,7 +154,15 @@ def _curve_distances(points, probes):
 
 
 @numba.njit(cache=True)
-def _windowed_kernel(points, params, probes, u, window, u_lo, u_hi):
+def _windowed_kernel(
+    points: np.ndarray,
+    params: np.ndarray,
+    probes: np.ndarray,
+    u: np.ndarray,
+    window: float,
+    u_lo: float,
+    u_hi: float,
+) -> np.ndarray:
     """Distances ``(k,)`` [m] of ``probes (k, 3)`` from the segments of the view ``points``
     (mapped by the depth metric; arc lengths ``params``) within ``window`` [m] of their
     corresponding parameters ``u (k,)`` and inside the matched part ``[u_lo, u_hi]``:
@@ -180,15 +189,15 @@ def _windowed_kernel(points, params, probes, u, window, u_lo, u_hi):
 
 
 @numba.njit(cache=True)
-def _interp(x, anchors):
+def _interp(x: float, anchors: np.ndarray) -> float:
     """``np.interp(x, anchors[:, 0], anchors[:, 1])`` of a scalar ``x`` and anchors sorted by
     their first column (the same arithmetic; a binary search by hand: ``np.searchsorted``
     would add to the compile time)."""
     last = anchors.shape[0] - 1
     if x > anchors[last, 0]:
-        return anchors[last, 1]
+        return float(anchors[last, 1])
     if x < anchors[0, 0]:
-        return anchors[0, 1]
+        return float(anchors[0, 1])
     j, hi = 0, last  # the last anchor at or below x: anchors[j, 0] <= x < anchors[j + 1, 0]
     while j < hi:
         mid = (j + hi + 1) // 2
@@ -197,7 +206,7 @@ def _interp(x, anchors):
         else:
             hi = mid - 1
     if j == last or x == anchors[j, 0]:
-        return anchors[j, 1]
+        return float(anchors[j, 1])
     x0, x1, y0, y1 = anchors[j, 0], anchors[j + 1, 0], anchors[j, 1], anchors[j + 1, 1]
     slope = (y1 - y0) / (x1 - x0)
     y = slope * (x - x0) + y0
@@ -205,11 +214,11 @@ def _interp(x, anchors):
         y = slope * (x - x1) + y1
         if np.isnan(y) and y0 == y1:
             y = y0
-    return y
+    return float(y)
 
 
 @numba.njit(cache=True)
-def _mapped(points, metric):
+def _mapped(points: np.ndarray, metric: np.ndarray) -> np.ndarray:
     """``points @ metric.T``."""
     out = np.empty(points.shape)
     for i in range(points.shape[0]):
@@ -223,9 +232,16 @@ def _mapped(points, metric):
 
 @numba.njit(cache=True)
 def _spatial_mean(
-    samples, sample_params, anchors, view_points, view_params, curve_points, metric, window,
-    tol,
-):  # fmt: skip
+    samples: np.ndarray,
+    sample_params: np.ndarray,
+    anchors: np.ndarray,
+    view_points: np.ndarray,
+    view_params: np.ndarray,
+    curve_points: np.ndarray,
+    metric: np.ndarray,
+    window: float,
+    tol: float,
+) -> float:
     """The mean distance [m] in the depth ``metric`` of the stroke's spatial ``samples (k, 3)``
     (arc lengths ``sample_params``) from the curve: the matched ones (within ``tol`` of the
     anchors' stroke range) from the matched part of the view within ``window`` [m] of where
@@ -263,4 +279,5 @@ def _spatial_mean(
         dist = _curve_distances(curve_points, far)
         for i in range(k - count):
             total += dist[i]
-    return total / k
+    mean: float = total / k
+    return mean

@@ -35,7 +35,7 @@ def at_arc_length(points: np.ndarray, params: np.ndarray, s: np.ndarray) -> np.n
 
 
 @numba.njit(cache=True)
-def _at_arc_length(points, params, query):
+def _at_arc_length(points: np.ndarray, params: np.ndarray, query: np.ndarray) -> np.ndarray:
     """Compiled (numpy's per-call overhead was most of the cost on these sizes); the same
     arithmetic element by element, no fast-math."""
     n, d = points.shape

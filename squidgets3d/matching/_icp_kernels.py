@@ -15,7 +15,7 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def _vertex_tangents(columns):
+def _vertex_tangents(columns: np.ndarray) -> np.ndarray:
     """Unit tangents ``(3, m)`` at the vertices ``columns (3, m)``: central differences,
     one-sided at the ends, zero where the neighbours coincide."""
     m = columns.shape[1]
@@ -33,7 +33,7 @@ def _vertex_tangents(columns):
 
 
 @numba.njit(cache=True)
-def _nearest_vertex(x, y, z, columns, d2):
+def _nearest_vertex(x: float, y: float, z: float, columns: np.ndarray, d2: np.ndarray) -> int:
     """The vertex (column of ``columns``) nearest to ``(x, y, z)``, the first of equally near
     ones (like ``argmin``); ``d2`` a buffer of ``m``."""
     for j in range(d2.shape[0]):  # a pass of its own: it vectorises
@@ -47,7 +47,15 @@ def _nearest_vertex(x, y, z, columns, d2):
 
 
 @numba.njit(cache=True)
-def _project(moved, columns, params, units, closest, u, tangent):
+def _project(
+    moved: np.ndarray,
+    columns: np.ndarray,
+    params: np.ndarray,
+    units: np.ndarray,
+    closest: np.ndarray,
+    u: np.ndarray,
+    tangent: np.ndarray,
+) -> None:
     """Closest points (into ``closest``) on the two segments at each point's nearest vertex,
     their parameters (``u``) and the unit tangents there (``tangent``), blended between the
     vertex tangents along the segment: no jumps at the vertices."""
@@ -85,7 +93,9 @@ def _project(moved, columns, params, units, closest, u, tangent):
 
 
 @numba.njit(cache=True)
-def _end_weights(u, length, spacing, open_end, weights):
+def _end_weights(
+    u: np.ndarray, length: float, spacing: float, open_end: bool, weights: np.ndarray
+) -> None:
     """Pair weights fading to 0 over one spacing at the ends of an open target (all 1 for a
     closed one, and where fewer than three pairs would be left)."""
     total = 0.0
@@ -99,16 +109,24 @@ def _end_weights(u, length, spacing, open_end, weights):
 
 
 @numba.njit(cache=True)
-def _det3(a):
-    return (
+def _det3(a: np.ndarray) -> float:
+    det: float = (
         a[0, 0] * (a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1])
         - a[0, 1] * (a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0])
         + a[0, 2] * (a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0])
     )
+    return det
 
 
 @numba.njit(cache=True)
-def _kabsch(source, target, weights, tie_breaker, rotation, shift):
+def _kabsch(
+    source: np.ndarray,
+    target: np.ndarray,
+    weights: np.ndarray,
+    tie_breaker: float,
+    rotation: np.ndarray,
+    shift: np.ndarray,
+) -> None:
     """Weighted Kabsch (into ``rotation``, ``shift``): the rigid motion moving ``source`` onto
     ``target``; ``tie_breaker`` is ``_rigid``'s (towards the identity if degenerate)."""
     n = source.shape[0]
@@ -146,7 +164,7 @@ def _kabsch(source, target, weights, tie_breaker, rotation, shift):
 
 
 @numba.njit(cache=True)
-def _solve_spd(a, b):
+def _solve_spd(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a^-1 b`` for a symmetric positive definite ``a`` (Cholesky, overwriting ``a``)."""
     n = b.shape[0]
     for j in range(n):
@@ -170,7 +188,16 @@ def _solve_spd(a, b):
 
 
 @numba.njit(cache=True)
-def _point_to_line_step(moved, closest, tangent, weights, damping, relaxation, rotation, shift):
+def _point_to_line_step(
+    moved: np.ndarray,
+    closest: np.ndarray,
+    tangent: np.ndarray,
+    weights: np.ndarray,
+    damping: float,
+    relaxation: float,
+    rotation: np.ndarray,
+    shift: np.ndarray,
+) -> None:
     """One damped Gauss-Newton step of point-to-line ICP, stretched by ``relaxation`` (into
     ``rotation``, ``shift``): reducing the weighted squared distances of the points to the
     tangent lines at their closest points.
@@ -251,7 +278,7 @@ def _point_to_line_step(moved, closest, tangent, weights, damping, relaxation, r
 
 
 @numba.njit(cache=True)
-def _move(points, rotation, shift):
+def _move(points: np.ndarray, rotation: np.ndarray, shift: np.ndarray) -> None:
     """``points`` rigidly moved in place: ``R p + t``."""
     for i in range(points.shape[0]):
         x, y, z = points[i, 0], points[i, 1], points[i, 2]
@@ -260,19 +287,29 @@ def _move(points, rotation, shift):
 
 
 @numba.njit(cache=True)
-def _rms(a, b):
+def _rms(a: np.ndarray, b: np.ndarray) -> float:
     total = 0.0
     for i in range(a.shape[0]):
         for c in range(3):
             total += (a[i, c] - b[i, c]) ** 2
-    return np.sqrt(total / a.shape[0])
+    rms: float = np.sqrt(total / a.shape[0])
+    return rms
 
 
 @numba.njit(cache=True)
 def icp_batch(
-    source, points, params, offsets, open_ends, spacings, iterations, to_point, damping,
-    relaxation, tie_breaker,
-):  # fmt: skip
+    source: np.ndarray,
+    points: np.ndarray,
+    params: np.ndarray,
+    offsets: np.ndarray,
+    open_ends: np.ndarray,
+    spacings: np.ndarray,
+    iterations: int,
+    to_point: int,
+    damping: float,
+    relaxation: float,
+    tie_breaker: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """ICP of ``source (n, 3)`` onto each target ``k``, the rows ``offsets[k]:offsets[k + 1]``
     of ``points (., 3)`` and ``params``: ``to_point`` point-to-point steps, then point-to-line
     ones (``damping``, ``relaxation``), ``iterations`` in all. Returns the parameters before

@@ -134,7 +134,8 @@ class _Slices(Sequence[np.ndarray]):
         if not 0 <= index < len(self):
             raise IndexError(index)
         # Row-major whatever the caller's layout (rounding of later products may depend on it).
-        return np.ascontiguousarray(self._curves[index]) - self._origin
+        curve: np.ndarray = np.ascontiguousarray(self._curves[index]) - self._origin
+        return curve
 
 
 def _uncentred(transform: np.ndarray, origin: np.ndarray) -> np.ndarray:

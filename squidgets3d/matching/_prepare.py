@@ -55,7 +55,7 @@ class CurveView(NamedTuple):
 
     def to_input(self, u: np.ndarray) -> np.ndarray:
         """Input-curve arc-length parameters [m] of view parameters ``u`` [m]."""
-        s = self.offset + self.sign * u
+        s: np.ndarray = self.offset + self.sign * u
         if np.isfinite(self.period):
             s = np.mod(s, self.period)
         return s
@@ -180,4 +180,5 @@ def depth_metric(eye: np.ndarray | None, centre: np.ndarray, depth: float) -> np
     if norm <= 1e-9:
         return np.eye(3)
     ray /= norm
-    return np.eye(3) - (1.0 - depth) * np.outer(ray, ray)
+    metric: np.ndarray = np.eye(3) - (1.0 - depth) * np.outer(ray, ray)
+    return metric

@@ -11,7 +11,7 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def convolve_reflected(points, kernel):
+def convolve_reflected(points: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     """``points (n, 3)`` convolved with the symmetric ``kernel (2 r + 1,)`` (``r < n``), the
     ends padded by point reflection (``2 p_0 - p_k``); each sum in the kernel's order."""
     n, radius = points.shape[0], (kernel.shape[0] - 1) // 2

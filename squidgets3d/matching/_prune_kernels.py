@@ -13,7 +13,18 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def curve_bounds(probes, stacked, starts, low, high, origin, metric, longest, translation, limit):
+def curve_bounds(
+    probes: np.ndarray,
+    stacked: np.ndarray,
+    starts: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    origin: np.ndarray,
+    metric: np.ndarray,
+    longest: np.ndarray,
+    translation: float,
+    limit: float,
+) -> np.ndarray:
     """Lower bounds ``(C,)`` of the curves ``k``, the rows ``starts[k]:starts[k + 1]`` of
     ``stacked (N, 3)`` (taken relative to ``origin (3,)`` and mapped by ``metric (3, 3)``)
     with bounding boxes ``low``, ``high`` ``(C, 3)``, from the probes ``(3, K)`` (mapped):
@@ -68,7 +79,15 @@ def curve_bounds(probes, stacked, starts, low, high, origin, metric, longest, tr
 
 
 @numba.njit(cache=True)
-def polyline_bounds(probes, spatial, stacked, starts, slacks, translation, corner):
+def polyline_bounds(
+    probes: np.ndarray,
+    spatial: int,
+    stacked: np.ndarray,
+    starts: np.ndarray,
+    slacks: np.ndarray,
+    translation: float,
+    corner: float,
+) -> np.ndarray:
     """``_prune.refined_lower_bounds`` of the polylines ``k``, the rows ``starts[k]:starts[k +
     1]`` of ``stacked (N, 3)``: from the exact distances of ``probes (n, 3)``, the first
     ``spatial`` the spatial energy's samples, the rest the stroke's corners.

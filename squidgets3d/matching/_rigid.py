@@ -39,7 +39,8 @@ def kabsch(
 def rotation_angle(rotation: np.ndarray) -> np.ndarray | float:
     """Angle [rad] of rotation matrices ``(..., 3, 3)``, in ``[0, pi]``."""
     trace = rotation.trace(axis1=-2, axis2=-1)
-    return np.arccos(np.minimum(np.maximum((trace - 1.0) * 0.5, -1.0), 1.0))
+    angle: np.ndarray | float = np.arccos(np.minimum(np.maximum((trace - 1.0) * 0.5, -1.0), 1.0))
+    return angle
 
 
 def homogeneous(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:

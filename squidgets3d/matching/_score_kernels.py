@@ -16,7 +16,7 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def _at_arc_length(points, params, q, out):
+def _at_arc_length(points: np.ndarray, params: np.ndarray, q: float, out: np.ndarray) -> None:
     """The point at arc length ``q`` of the polyline ``points (n, 3)`` into ``out (3,)``:
     ``_fast.at_arc_length``'s arithmetic (clipped to the polyline; a polyline of one point
     or of length 0 is its first point)."""
@@ -44,16 +44,17 @@ def _at_arc_length(points, params, q, out):
 
 
 @numba.njit(cache=True)
-def _det3(a):
-    return (
+def _det3(a: np.ndarray) -> float:
+    det: float = (
         a[0, 0] * (a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1])
         - a[0, 1] * (a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0])
         + a[0, 2] * (a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0])
     )
+    return det
 
 
 @numba.njit(cache=True)
-def fit_rotation(h, regularisation, rotation):
+def fit_rotation(h: np.ndarray, regularisation: float, rotation: np.ndarray) -> float:
     """The rotation (into ``rotation``) of the Kabsch fit with covariance ``h (3, 3)``
     (source by target; overwritten), pulled towards no rotation by ``regularisation`` (a
     share of the covariance's size added to its diagonal; at least ``_rigid``'s tie-breaker:
@@ -74,18 +75,19 @@ def fit_rotation(h, regularisation, rotation):
             rotation[r, c] = right_t[0, r] * left[c, 0] + right_t[1, r] * left[c, 1]
             rotation[r, c] += flip * right_t[2, r] * left[c, 2]
     cosine = (rotation[0, 0] + rotation[1, 1] + rotation[2, 2] - 1.0) * 0.5
-    return np.arccos(min(max(cosine, -1.0), 1.0))
+    angle: float = np.arccos(min(max(cosine, -1.0), 1.0))
+    return angle
 
 
 @numba.njit(cache=True)
-def _segment_count(delta_s, delta_u, spacing):
+def _segment_count(delta_s: float, delta_u: float, spacing: float) -> int:
     """Samples of a segment: the denser side's count (``_energy.sample_segments``)."""
     longest = max(abs(delta_s), abs(delta_u))
     return max(int(np.ceil(longest / spacing - 1e-6)) + 1, 3)
 
 
 @numba.njit(cache=True)
-def _linspace(start, stop, count, index):
+def _linspace(start: float, stop: float, count: int, index: int) -> float:
     """Sample ``index`` of ``np.linspace(start, stop, count)``, bit for bit."""
     if index == count - 1:
         return stop
@@ -98,7 +100,9 @@ def _linspace(start, stop, count, index):
 
 
 @numba.njit(cache=True)
-def sample_segments(anchors, spacing):
+def sample_segments(
+    anchors: np.ndarray, spacing: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Stroke and view arc lengths ``(s, u)`` of the samples of the segments between
     consecutive ``anchors (a, 2)`` (evenly, the denser side setting the count, bit for bit one
     ``np.linspace`` per segment) and ``starts``, the first sample of each segment."""
@@ -121,9 +125,15 @@ def sample_segments(anchors, spacing):
 
 @numba.njit(cache=True)
 def segment_fits(
-    stroke_points, stroke_params, view_points, view_params, anchors, spacing, metric,
-    regularisation,
-):  # fmt: skip
+    stroke_points: np.ndarray,
+    stroke_params: np.ndarray,
+    view_points: np.ndarray,
+    view_params: np.ndarray,
+    anchors: np.ndarray,
+    spacing: float,
+    metric: np.ndarray,
+    regularisation: float,
+) -> tuple[float, float]:
     """Rigid fits of the segments between consecutive ``anchors (a, 2)`` (stroke, view) arc
     lengths: each segment sampled evenly on both sides (``_energy.sample_segments``), the
     view's samples rotated (``regularisation``: ``_rigid``'s pull towards no rotation) onto
@@ -185,7 +195,7 @@ def segment_fits(
 
 
 @numba.njit(cache=True)
-def _unit_chord(a, b, out):
+def _unit_chord(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     """The unit vector from ``a`` to ``b`` into ``out`` (zero where they coincide)."""
     norm2 = 0.0
     for c in range(3):
@@ -198,9 +208,17 @@ def _unit_chord(a, b, out):
 
 @numba.njit(cache=True)
 def corner_costs(
-    stroke_points, stroke_params, a, view_points, view_params, b, metric, translation,
-    rotation, regularisation,
-):  # fmt: skip
+    stroke_points: np.ndarray,
+    stroke_params: np.ndarray,
+    a: np.ndarray,
+    view_points: np.ndarray,
+    view_params: np.ndarray,
+    b: np.ndarray,
+    metric: np.ndarray,
+    translation: float,
+    rotation: float,
+    regularisation: float,
+) -> np.ndarray:
     """``_correspondence.corner_costs_many`` of one view: ``(m, k)`` energies of matching
     stroke corner ``i`` (arc length ``a[i]``) to view corner ``j`` (``b[j]``): ``translation``
     times their distance in the depth ``metric`` plus ``rotation`` times the angle between

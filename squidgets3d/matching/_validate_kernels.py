@@ -14,7 +14,9 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def curve_summaries(stacked, starts):
+def curve_summaries(
+    stacked: np.ndarray, starts: np.ndarray
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Of the curves ``k``, the rows ``starts[k]:starts[k + 1]`` of ``stacked (N, 3)``:
     ``(bad, lengths, longest, closing, low, high)``, ``bad`` the first curve with a NaN or
     infinite coordinate (-1 if none), ``lengths (C,)`` their lengths, ``longest (C,)`` their
