@@ -9,7 +9,9 @@ unknown bookmark) are wrapped with the path of the row they came from.
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Callable, Sequence
+from functools import partial
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -21,6 +23,8 @@ from squidgets3d.events import WORKFLOWS
 from squidgets3d.persistence import _encode as E
 from squidgets3d.persistence import _fields as F
 from squidgets3d.persistence._saved import SavedSession
+
+_T = TypeVar("_T")
 
 EXACT_TOLERANCE = 1e-12
 """A stored canvas normal (up) within this of unit length (of orthonormal) is kept bit for bit
@@ -68,7 +72,7 @@ def check_header(obj: Any) -> None:
         )
 
 
-def _wrapped(path: str, make: Any) -> Any:
+def _wrapped(path: str, make: Callable[[], _T]) -> _T:
     try:
         return make()
     except InputError as exc:
@@ -131,7 +135,13 @@ def _chain(row: Any, path: str) -> Chain:
     return _wrapped(path, lambda: Chain(name, canvas, tuple(marks), parameter))
 
 
-def _rows(obj: dict, name: str) -> list:
+def _picked(row: dict[str, Any], path: str, kind: str, table: Sequence[_T]) -> tuple[_T, ...]:
+    """The items of `table` that the board `row` at `path` lists under `kind`."""
+    indices = F.indices(row[kind], F.join(path, kind), len(table), kind)
+    return tuple(table[k] for k in indices)
+
+
+def _rows(obj: dict[str, Any], name: str) -> list[Any]:
     return F.array(obj[name], name, f"an array of {name} rows")
 
 
@@ -150,7 +160,7 @@ class TableReader:
         self.boards: list[Board] = []
         self.states: list[SessionState] = []
 
-    def add_rows(self, obj: dict) -> None:
+    def add_rows(self, obj: dict[str, Any]) -> None:
         """Read the five tables' rows of `obj` (a file or a journal line), in file order."""
         nq = self.nq
         for i, r in enumerate(_rows(obj, "canvases")):
@@ -162,22 +172,10 @@ class TableReader:
         for i, row in enumerate(_rows(obj, "boards")):
             path = f"boards[{i}]"
             F.obj(row, path, E.BOARD_FIELDS)
-            picks = {
-                kind: [table[k] for k in F.indices(row[kind], F.join(path, kind), len(table), kind)]
-                for kind, table in (
-                    ("canvases", self.canvases),
-                    ("bookmarks", self.bookmarks),
-                    ("chains", self.chains),
-                )
-            }
-            self.boards.append(
-                _wrapped(
-                    path,
-                    lambda p=picks: Board(
-                        tuple(p["canvases"]), tuple(p["bookmarks"]), tuple(p["chains"])
-                    ),
-                )
-            )
+            canvases = _picked(row, path, "canvases", self.canvases)
+            bookmarks = _picked(row, path, "bookmarks", self.bookmarks)
+            chains = _picked(row, path, "chains", self.chains)
+            self.boards.append(_wrapped(path, partial(Board, canvases, bookmarks, chains)))
         for i, row in enumerate(_rows(obj, "states")):
             path = f"states[{i}]"
             F.obj(row, path, E.STATE_FIELDS)
@@ -193,7 +191,7 @@ class TableReader:
             self.states.append(
                 _wrapped(
                     path,
-                    lambda q=qpos, b=board, d=disabled: SessionState(np.array(q), b, frozenset(d)),
+                    partial(SessionState, np.array(qpos), board, frozenset(disabled)),
                 )
             )
 

@@ -8,6 +8,8 @@ everything reads back bit for bit), in the order they are first met.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
 from typing import Any, Final
 
 import numpy as np
@@ -15,7 +17,7 @@ import numpy as np
 from squidgets3d.bookmarks import Board, Bookmark, Canvas, Chain
 from squidgets3d.document import HistoryEntry, SessionState
 from squidgets3d.persistence import _fields as F
-from squidgets3d.persistence._keys import bookmark_key, canvas_key, chain_key
+from squidgets3d.persistence._keys import Key, bookmark_key, canvas_key, chain_key
 from squidgets3d.persistence._saved import SavedSession
 
 FORMAT_NAME: Final = "squidgets3d-session"
@@ -52,9 +54,9 @@ class _Table:
 
     def __init__(self) -> None:
         self.rows: list[Any] = []
-        self._index: dict[tuple, int] = {}
+        self._index: dict[Key, int] = {}
 
-    def add(self, key: tuple, make: Any) -> int:
+    def add(self, key: Key, make: Callable[[], Any]) -> int:
         if key not in self._index:
             self._index[key] = len(self.rows)
             self.rows.append(make())
@@ -68,7 +70,8 @@ def _floats(a: Any, path: str) -> list[float]:
         raise F.FieldError(
             path, f"values must be finite; value {bad} is {float(arr.reshape(-1)[bad])!r}"
         )
-    return arr.tolist()
+    values: list[float] = arr.tolist()  # `a` is one-dimensional (a qpos)
+    return values
 
 
 def _canvas(c: Canvas) -> dict[str, Any]:
@@ -139,10 +142,10 @@ class TableWriter:
             t = self.tables
             row = {
                 "canvases": [
-                    t["canvases"].add(canvas_key(c), lambda c=c: _canvas(c)) for c in b.canvases
+                    t["canvases"].add(canvas_key(c), partial(_canvas, c)) for c in b.canvases
                 ],
                 "bookmarks": [self._bookmark(m) for m in b.bookmarks],
-                "chains": [t["chains"].add(chain_key(c), lambda c=c: _chain(c)) for c in b.chains],
+                "chains": [t["chains"].add(chain_key(c), partial(_chain, c)) for c in b.chains],
             }
             key = (tuple(row["canvases"]), tuple(row["bookmarks"]), tuple(row["chains"]))
             self._boards[id(b)] = (b, t["boards"].add(key, lambda: row))

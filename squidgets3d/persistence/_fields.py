@@ -11,7 +11,10 @@ import math
 from typing import Any
 
 from squidgets3d import strict_json
-from squidgets3d.strict_json import join, show
+
+# Re-exported: the decoders call `F.join` and `F.show` with the other field checks.
+from squidgets3d.strict_json import join as join
+from squidgets3d.strict_json import show as show
 
 MAX_META_DEPTH = strict_json.MAX_DEPTH
 """Deepest nesting of lists and objects allowed in `meta`."""
@@ -49,7 +52,9 @@ def is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
-def obj(value: Any, path: str, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict:
+def obj(
+    value: Any, path: str, required: tuple[str, ...], optional: tuple[str, ...] = ()
+) -> dict[str, Any]:
     """A JSON object with exactly the `required` fields and maybe the `optional` ones."""
     if not isinstance(value, dict):
         raise FieldError(path, f"expected an object, got {kind_of(value)} {show(value)}")
@@ -65,7 +70,7 @@ def obj(value: Any, path: str, required: tuple[str, ...], optional: tuple[str, .
     return value
 
 
-def array(value: Any, path: str, what: str = "an array") -> list:
+def array(value: Any, path: str, what: str = "an array") -> list[Any]:
     """A JSON array."""
     if not isinstance(value, list):
         raise FieldError(path, f"expected {what}, got {kind_of(value)} {show(value)}")

@@ -6,19 +6,23 @@ Two items have the same key exactly when every name and every bit of every numbe
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Hashable
+from typing import Any, TypeAlias
 
 import numpy as np
 
 from squidgets3d.bookmarks import Board, Bookmark, Canvas, Chain
 from squidgets3d.document import SessionState
 
+Key: TypeAlias = tuple[Hashable, ...]
+"""An item's exact identity: names, flags and the bytes of its numbers."""
+
 
 def _bits(a: Any) -> bytes:
     return np.asarray(a, dtype=float).tobytes()
 
 
-def canvas_key(c: Canvas) -> tuple:
+def canvas_key(c: Canvas) -> Key:
     """Exact identity of a canvas (bits of every number)."""
     return (
         c.name,
@@ -31,17 +35,17 @@ def canvas_key(c: Canvas) -> tuple:
     )
 
 
-def bookmark_key(b: Bookmark) -> tuple:
+def bookmark_key(b: Bookmark) -> Key:
     """Exact identity of a bookmark."""
     return (b.name, b.canvas, np.shape(b.points), _bits(b.points), _bits(b.qpos), b.joints)
 
 
-def chain_key(c: Chain) -> tuple:
+def chain_key(c: Chain) -> Key:
     """Exact identity of a chain."""
     return (c.name, c.canvas, c.bookmarks, _bits(c.parameter))
 
 
-def board_key(b: Board) -> tuple:
+def board_key(b: Board) -> Key:
     """Exact identity of a board."""
     return (
         tuple(canvas_key(c) for c in b.canvases),
@@ -50,6 +54,6 @@ def board_key(b: Board) -> tuple:
     )
 
 
-def state_key(s: SessionState) -> tuple:
+def state_key(s: SessionState) -> Key:
     """Exact identity of a session state (qpos bits, board, constraints)."""
     return (_bits(s.qpos), board_key(s.board), tuple(sorted(s.disabled_constraints)))

@@ -14,7 +14,9 @@ from typing import Any
 
 from squidgets3d import strict_json
 from squidgets3d.events import ACTIONS, ACTIONS_WITH_ARGUMENT, BUTTONS, HANDS
-from squidgets3d.strict_json import show
+
+# Re-exported: the codec and the model call `F.show` with the other field checks.
+from squidgets3d.strict_json import show as show
 
 MAX_TIME = 1.0e6
 """Largest event time [s] since the start of the recording (about 11.6 days)."""
