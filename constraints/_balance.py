@@ -74,7 +74,8 @@ class StaticBalance(InequalityConstraint):
         acc = self.root_mass * data.subtree_com[self.root]
         if self.carried.size:
             acc = acc + self.carried_mass @ data.xipos[self.carried]
-        return acc / self.total_mass
+        com: np.ndarray = acc / self.total_mass
+        return com
 
     def com_jacobian(self, ws: Workspace) -> np.ndarray:
         m, d = ws.model, ws.data
@@ -92,7 +93,9 @@ class StaticBalance(InequalityConstraint):
         return polygon_margin(self.a, self.b, self.com(data)[:2])
 
     def compute_margin(self, ws: Workspace) -> np.ndarray:
-        return self.b - self.margin - self.a @ self.com(ws.data)[:2]
+        margin: np.ndarray = self.b - self.margin - self.a @ self.com(ws.data)[:2]
+        return margin
 
     def compute_margin_jacobian(self, ws: Workspace) -> np.ndarray:
-        return -self.a @ self.com_jacobian(ws)[:2]
+        jacobian: np.ndarray = -self.a @ self.com_jacobian(ws)[:2]
+        return jacobian

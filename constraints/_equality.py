@@ -107,10 +107,12 @@ class MjcfEquality(EqualityConstraint):
         return rows
 
     def compute_error(self, ws: Workspace) -> np.ndarray:
-        return ws.data.efc_pos[self._rows(ws)]
+        error: np.ndarray = ws.data.efc_pos[self._rows(ws)]
+        return error
 
     def compute_jacobian(self, ws: Workspace) -> np.ndarray:
-        return ws.efc_J[self._rows(ws)]
+        jacobian: np.ndarray = ws.efc_J[self._rows(ws)]
+        return jacobian
 
     def compute_equality(self, ws: Workspace) -> EqualityRows:
         rows = self._rows(ws)

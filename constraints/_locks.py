@@ -36,7 +36,8 @@ def _unit(v: npt.ArrayLike, where: str) -> np.ndarray:
     arr = np.asarray(v, dtype=float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)) or np.linalg.norm(arr) < 1e-9:
         raise ConstraintValueError(f"{where}: expected a non-zero 3-vector, got {v!r}")
-    return arr / np.linalg.norm(arr)
+    unit: np.ndarray = arr / np.linalg.norm(arr)
+    return unit
 
 
 class JointLock(EqualityConstraint):
@@ -135,13 +136,20 @@ class TranslationLock(EqualityConstraint):
         self.ref_point = self._world_point(reference)
 
     def _world_point(self, data: mujoco.MjData) -> np.ndarray:
-        return data.xpos[self.body] + data.xmat[self.body].reshape(3, 3) @ self.local_point
+        point: np.ndarray = (
+            data.xpos[self.body] + data.xmat[self.body].reshape(3, 3) @ self.local_point
+        )
+        return point
 
     def compute_error(self, ws: Workspace) -> np.ndarray:
-        return self.directions @ (self._world_point(ws.data) - self.ref_point)
+        error: np.ndarray = self.directions @ (self._world_point(ws.data) - self.ref_point)
+        return error
 
     def compute_jacobian(self, ws: Workspace) -> np.ndarray:
-        return self.directions @ ws.point_jacobian(self.body, self._world_point(ws.data))
+        jacobian: np.ndarray = self.directions @ ws.point_jacobian(
+            self.body, self._world_point(ws.data)
+        )
+        return jacobian
 
 
 class RotationLock(EqualityConstraint):
@@ -172,7 +180,11 @@ class RotationLock(EqualityConstraint):
         return rotation_log(ws.data.xmat[self.body].reshape(3, 3) @ self.ref_rot.T)
 
     def compute_error(self, ws: Workspace) -> np.ndarray:
-        return self.axes @ self._phi(ws)
+        error: np.ndarray = self.axes @ self._phi(ws)
+        return error
 
     def compute_jacobian(self, ws: Workspace) -> np.ndarray:
-        return self.axes @ left_jacobian_inverse(self._phi(ws)) @ ws.rotation_jacobian(self.body)
+        jacobian: np.ndarray = (
+            self.axes @ left_jacobian_inverse(self._phi(ws)) @ ws.rotation_jacobian(self.body)
+        )
+        return jacobian

@@ -71,7 +71,7 @@ class NonPenetration(InequalityConstraint):
         if self._plane[o]:
             normal = d.geom_xmat[o].reshape(3, 3)[:, 2]
             height = float((d.geom_xpos[g] - d.geom_xpos[o]) @ normal)
-            return height - self._rbound[g] < self.activation
+            return bool(height - self._rbound[g] < self.activation)
         gap = np.linalg.norm(d.geom_xpos[g] - d.geom_xpos[o]) - self._rbound[g] - self._rbound[o]
         return bool(gap < self.activation)
 
@@ -107,7 +107,8 @@ class NonPenetration(InequalityConstraint):
         return self._measure(ws, with_jacobian=False)[0]
 
     def compute_margin(self, ws: Workspace) -> np.ndarray:
-        return self.distances(ws) - self.clearance
+        margin: np.ndarray = self.distances(ws) - self.clearance
+        return margin
 
     def compute_margin_jacobian(self, ws: Workspace) -> np.ndarray:
         return self._measure(ws, with_jacobian=True)[1]

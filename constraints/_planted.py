@@ -29,14 +29,14 @@ CONTACT_TOLERANCE = 0.005  # [m] a geom point this close to the surface is a con
 
 
 def body_id(model: mujoco.MjModel, name: str, where: str) -> int:
-    i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    i: int = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     if i < 0:
         raise ConstraintValueError(f"{where}: unknown body {name!r}")
     return i
 
 
 def plane_geom(model: mujoco.MjModel, name: str, where: str) -> int:
-    g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+    g: int = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
     if g < 0:
         raise ConstraintValueError(f"{where}: unknown surface geom {name!r}")
     if int(model.geom_type[g]) != _PLANE:
@@ -72,7 +72,8 @@ def geom_points_in_body(model: mujoco.MjModel, body: int) -> np.ndarray:
 def surface_height(data: mujoco.MjData, plane: int, points: np.ndarray) -> np.ndarray:
     """Signed heights (n,) [m] of world points above a plane geom (its local +z)."""
     normal = data.geom_xmat[plane].reshape(3, 3)[:, 2]
-    return (points - data.geom_xpos[plane]) @ normal
+    heights: np.ndarray = (points - data.geom_xpos[plane]) @ normal
+    return heights
 
 
 def contact_points(

@@ -36,7 +36,8 @@ def left_jacobian_inverse(phi: np.ndarray) -> np.ndarray:
         coef = 1.0 / 12.0
     else:
         coef = 1.0 / theta**2 - (1.0 + math.cos(theta)) / (2.0 * theta * math.sin(theta))
-    return np.eye(3) - 0.5 * k + coef * (k @ k)
+    inverse: np.ndarray = np.eye(3) - 0.5 * k + coef * (k @ k)
+    return inverse
 
 
 def orthonormal_complement(axis: np.ndarray) -> np.ndarray:

@@ -75,7 +75,8 @@ class Workspace:
 
     @property
     def qpos(self) -> np.ndarray:
-        return self.data.qpos.copy()
+        qpos: np.ndarray = self.data.qpos.copy()
+        return qpos
 
     @property
     def efc_J(self) -> np.ndarray:

@@ -159,7 +159,8 @@ def _anchor(model: mujoco.MjModel, body: int) -> tuple[float, float, float] | No
 
 
 def _world(data: mujoco.MjData, body: int, local: tuple[float, float, float]) -> np.ndarray:
-    return data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.asarray(local)
+    point: np.ndarray = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.asarray(local)
+    return point
 
 
 def _geom_ends(model: mujoco.MjModel, body: int) -> list[tuple[float, float, float]]:

@@ -69,7 +69,7 @@ def ensure_headless_context() -> None:
     if backend == "egl":
         from mujoco.egl import GLContext
     elif backend == "osmesa":
-        from mujoco.osmesa import GLContext  # type: ignore[assignment]
+        from mujoco.osmesa import GLContext
     else:
         return
     os.environ["MUJOCO_GL"] = backend

@@ -117,7 +117,7 @@ class Scene:
         obj = getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}", None)
         if obj is None:
             raise SceneValueError(f"unknown object kind {kind!r}")
-        idx = mujoco.mj_name2id(self.model, obj, name)
+        idx: int = mujoco.mj_name2id(self.model, obj, name)
         if idx < 0:
             count = {"body": "nbody", "geom": "ngeom", "site": "nsite", "equality": "neq"}.get(kind)
             known = ""
@@ -133,7 +133,8 @@ class Scene:
     @property
     def qpos(self) -> np.ndarray:
         """A copy of the current joint values (nq,)."""
-        return self.data.qpos.copy()
+        qpos: np.ndarray = self.data.qpos.copy()
+        return qpos
 
     def set_qpos(self, qpos: npt.ArrayLike, *, check_limits: bool = False) -> None:
         """Set the pose; quaternions are normalised. Raises on wrong shape or non-finite values."""
@@ -188,7 +189,8 @@ class Scene:
         if name not in self.keyframe_names:
             known = ", ".join(self.keyframe_names) or "none"
             raise SceneValueError(f"scene {self.name!r}: unknown keyframe {name!r}; known: {known}")
-        return self.model.key_qpos[self.keyframe_names.index(name)].copy()
+        qpos: np.ndarray = self.model.key_qpos[self.keyframe_names.index(name)].copy()
+        return qpos
 
     def forward(self) -> None:
         mujoco.mj_forward(self.model, self.data)

@@ -67,7 +67,10 @@ def _thin(points: np.ndarray, k: int = DRAWN_POINTS) -> np.ndarray:
     """At most k of the rows of points (n, 3), evenly by index, both ends kept."""
     if points.shape[0] <= k:
         return points
-    return points[np.unique(np.linspace(0, points.shape[0] - 1, k).round().astype(int))]
+    thinned: np.ndarray = points[
+        np.unique(np.linspace(0, points.shape[0] - 1, k).round().astype(int))
+    ]
+    return thinned
 
 
 class StrokeShadow:

@@ -51,7 +51,8 @@ def drop_duplicate_points(points: npt.ArrayLike, tolerance: float = 0.0) -> np.n
         return array.copy()
     step = np.linalg.norm(np.diff(array, axis=0), axis=1)
     keep = np.concatenate([[True], step > tolerance])
-    return array[keep]
+    kept: np.ndarray = array[keep]
+    return kept
 
 
 def arc_length_params(points: npt.ArrayLike) -> np.ndarray:
@@ -89,7 +90,8 @@ def points_at_arc_length(
     index = np.minimum(np.maximum(below, 0), array.shape[0] - 2)
     seg = p[index + 1] - p[index]
     frac = np.divide(query - p[index], seg, out=np.zeros_like(query), where=seg > 0)
-    return array[index] + frac[:, None] * (array[index + 1] - array[index])
+    interpolated: np.ndarray = array[index] + frac[:, None] * (array[index + 1] - array[index])
+    return interpolated
 
 
 def resample_by_count(points: npt.ArrayLike, count: int) -> np.ndarray:

@@ -62,7 +62,8 @@ class CameraSpec:
         """(3,) [m] where the camera is: `distance` back from `lookat` along its view."""
         az, el = math.radians(self.azimuth), math.radians(self.elevation)
         forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-        return np.asarray(self.lookat, dtype=float) - self.distance * forward
+        eye: np.ndarray = np.asarray(self.lookat, dtype=float) - self.distance * forward
+        return eye
 
 
 def camera_looking_from(eye: npt.ArrayLike, lookat: npt.ArrayLike) -> CameraSpec:
@@ -145,7 +146,8 @@ def geom_box_corners(
     local = aabb[:, None, :3] + _BOX_SIGNS[None] * aabb[:, None, 3:]  # (g, 8, 3)
     rot = data.geom_xmat[index].reshape(-1, 3, 3)
     world = np.einsum("gij,gkj->gki", rot, local) + data.geom_xpos[index][:, None, :]
-    return world.reshape(-1, 3)
+    corners: np.ndarray = world.reshape(-1, 3)
+    return corners
 
 
 def camera_framing(
@@ -279,7 +281,7 @@ class SceneRenderer:
         for overlay in overlays:
             if not overlay.on_top:
                 add_overlay_tubes(scn, overlay)
-        image = self._renderer.render().copy()
+        image: np.ndarray = self._renderer.render().copy()
         on_top = [o for o in overlays if o.on_top]
         for layer in sorted({o.layer for o in on_top}):
             # One pass per layer with only its overlays, rendered as segmentation (each tube

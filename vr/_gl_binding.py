@@ -86,7 +86,7 @@ class GL:
             address = get_proc(name.encode())  # type: ignore[operator]
             if not address:
                 raise VRError(f"OpenGL function {name} not available")
-            return ctypes.CFUNCTYPE(restype, *argtypes)(address)  # type: ignore[no-any-return,arg-type]
+            return ctypes.CFUNCTYPE(restype, *argtypes)(address)  # type: ignore[arg-type]
 
         self.gen_framebuffers = load("glGenFramebuffers", None, _INT, ctypes.POINTER(_UINT))
         self.delete_framebuffers = load("glDeleteFramebuffers", None, _INT, ctypes.POINTER(_UINT))

@@ -252,4 +252,4 @@ class LiveControls:
         if t - sent_time < 1.0 / SCRUB_RATE or self.scrub_parameter == sent_value:
             return []
         self._scrub_sent = (t, self.scrub_parameter)
-        return [ActionEvent(t, "scrub_chain", f"{self.scrubbing}={self.scrub_parameter:.4f}")]  # type: ignore[arg-type]
+        return [ActionEvent(t, "scrub_chain", f"{self.scrubbing}={self.scrub_parameter:.4f}")]

@@ -98,7 +98,8 @@ class StagePlacement:
         """(3, 3): M = Rz(yaw) @ R0, stage axes to world axes."""
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        return rz @ _R0
+        matrix: np.ndarray = rz @ _R0
+        return matrix
 
 
 def _quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -118,11 +119,11 @@ def _canonical(q: np.ndarray) -> np.ndarray:
     """Unit quaternion whose first clearly non-zero component (w, then x, y, z) is positive:
     q and -q are the same rotation. (The sign of a w within rounding of 0 would flip between
     two conversions of the same rotation.)"""
-    q = q / np.linalg.norm(q)
-    for component in q:
+    unit: np.ndarray = q / np.linalg.norm(q)
+    for component in unit:
         if abs(component) > 1e-9:
-            return -q if component < 0.0 else q
-    return q
+            return -unit if component < 0.0 else unit
+    return unit
 
 
 def _as_vector(value: npt.ArrayLike, size: int, what: str) -> np.ndarray:

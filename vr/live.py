@@ -246,7 +246,7 @@ class LiveFeed:
             if self.t0 is None:
                 self.t0 = raw.time
                 if self.workflow is not None:
-                    self._record(ActionEvent(0.0, "set_workflow", self.workflow), polled_at)  # type: ignore[arg-type]
+                    self._record(ActionEvent(0.0, "set_workflow", self.workflow), polled_at)
             event = dataclasses.replace(raw, time=raw.time - self.t0)
             if isinstance(event, ControllerSample):
                 for routed in self.controls.route(event):
@@ -424,7 +424,7 @@ class InputLoop:
                 self.poll_times.append(time.perf_counter() - polled_at)
                 self._fire_haptics()
                 if self.feed.writer is None:
-                    held.append((samples, polled_at))  # type: ignore[arg-type]
+                    held.append((samples, polled_at))
                     profile = _profile(self.reader)
                     if profile is not None or time.monotonic() - started > self.profile_timeout:
                         self.profile = profile or UNKNOWN_PROFILE
@@ -434,7 +434,7 @@ class InputLoop:
                             self.feed.handle(batch, at)
                         held.clear()
                 else:
-                    self.feed.handle(samples, polled_at)  # type: ignore[arg-type]
+                    self.feed.handle(samples, polled_at)
                 next_poll += self.period
                 delay = next_poll - time.monotonic()
                 if delay > 0:

@@ -280,7 +280,8 @@ class MenuPanel:
 
     def row_centre(self, index: int) -> np.ndarray:
         """(3,) [m] the centre of row `index`."""
-        return self.top + (index + 0.5) * self.row_height * self.down
+        centre: np.ndarray = self.top + (index + 0.5) * self.row_height * self.down
+        return centre
 
     def hit(
         self, origin: npt.ArrayLike, direction: npt.ArrayLike, reach: float = RAY_REACH

@@ -444,23 +444,23 @@ class OpenXRInput:
         buttons: set[str] = set()
         active = False
         if focused:
-            active = bool(self._state("aim_pose", hand, xr.get_action_state_pose).is_active)  # type: ignore[attr-defined]
+            active = bool(self._state("aim_pose", hand, xr.get_action_state_pose).is_active)
             trigger = _clamp(
                 float(self._state("trigger", hand, xr.get_action_state_float).current_state),
                 0.0,
                 1.0,
-            )  # type: ignore[attr-defined]
+            )
             squeeze = _clamp(
                 float(self._state("squeeze", hand, xr.get_action_state_float).current_state),
                 0.0,
                 1.0,
-            )  # type: ignore[attr-defined]
-            vec = self._state("thumbstick", hand, xr.get_action_state_vector2f).current_state  # type: ignore[attr-defined]
+            )
+            vec = self._state("thumbstick", hand, xr.get_action_state_vector2f).current_state
             stick = (_clamp(float(vec.x), -1.0, 1.0), _clamp(float(vec.y), -1.0, 1.0))
             for spec in ACTIONS:
                 if spec.button is not None and spec.kind == xr.ActionType.BOOLEAN_INPUT:
                     state = self._state(spec.name, hand, xr.get_action_state_boolean)
-                    if state.is_active and state.current_state:  # type: ignore[attr-defined]
+                    if state.is_active and state.current_state:
                         buttons.add(spec.button)
         position, orientation, valid = self._locate(self._aim[hand], xr_time)
         pose = self._world_pose(position, orientation) if valid else None
@@ -543,14 +543,15 @@ class OpenXRInput:
             ctypes.cast(ctypes.byref(vibration), ctypes.POINTER(xr.HapticBaseHeader)),
         )
         code = xr.Result(result)
+        name: str = code.name  # pyopenxr is untyped: an enum member's name
         if code == xr.Result.SESSION_NOT_FOCUSED:  # a success: the runtime drops the pulse
-            return code.name
+            return name
         exc = xr.exception.check_result(code)
         if exc.is_exception():
             if isinstance(exc, _LOST_ERRORS):
                 raise RuntimeLost(f"the OpenXR runtime went away: {describe(exc)}") from exc
             raise VRError(f"xrApplyHapticFeedback failed: {describe(exc)}")
-        return code.name
+        return name
 
     def haptic_sources(self) -> list[str]:
         """The input sources the runtime bound the haptic action to (its own report, from

@@ -34,13 +34,15 @@ def _frozen(a: npt.ArrayLike, shape_tail: tuple[int, ...], what: str) -> np.ndar
 def arc_midpoint(points: np.ndarray) -> np.ndarray:
     """(3,) [m] the point halfway along polyline `points` (k, 3) by arc length."""
     if points.shape[0] == 1:
-        return points[0].copy()
+        point: np.ndarray = points[0].copy()
+        return point
     seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
     half = cum[-1] / 2.0
     i = int(np.clip(np.searchsorted(cum, half, side="right") - 1, 0, seg.size - 1))
     t = 0.0 if seg[i] == 0.0 else (half - cum[i]) / seg[i]
-    return points[i] + t * (points[i + 1] - points[i])
+    midpoint: np.ndarray = points[i] + t * (points[i + 1] - points[i])
+    return midpoint
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,7 +252,8 @@ class Board:
         if float(seg.sum()) <= 0.0:
             return np.linspace(0.0, 1.0, path.shape[0])
         cum = np.concatenate([[0.0], np.cumsum(seg)])
-        return cum / cum[-1]
+        parameters: np.ndarray = cum / cum[-1]
+        return parameters
 
     # ------------------------------------------------------------------ edits
     def with_canvas(self, canvas: Canvas) -> Board:

@@ -138,7 +138,8 @@ class Canvas:
     def from_plane(self, uv: npt.ArrayLike) -> np.ndarray:
         """(n, 3) [m] world points of plane coordinates `uv` (n, 2)."""
         uv = np.asarray(uv, dtype=float).reshape(-1, 2)
-        return self.centre + uv[:, :1] * self.right + uv[:, 1:] * self.up
+        points: np.ndarray = self.centre + uv[:, :1] * self.right + uv[:, 1:] * self.up
+        return points
 
     def project(self, points: npt.ArrayLike) -> np.ndarray:
         """(n, 3) [m] `points` projected orthogonally onto the plane."""

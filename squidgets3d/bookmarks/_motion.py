@@ -55,11 +55,13 @@ class Similarity:
     def apply(self, points: npt.ArrayLike) -> np.ndarray:
         """(n, 3) [m] world points `points` (n, 3) transformed."""
         p = np.asarray(points, dtype=float).reshape(-1, 3)
-        return self.scale * p @ self.rotation.T + self.translation
+        moved: np.ndarray = self.scale * p @ self.rotation.T + self.translation
+        return moved
 
     def turn(self, vectors: npt.ArrayLike) -> np.ndarray:
         """(n, 3) directions `vectors` (n, 3) rotated (neither scaled nor moved)."""
-        return np.asarray(vectors, dtype=float).reshape(-1, 3) @ self.rotation.T
+        turned: np.ndarray = np.asarray(vectors, dtype=float).reshape(-1, 3) @ self.rotation.T
+        return turned
 
 
 def bounded_scale(size: tuple[float, float], factor: float) -> float:
@@ -116,9 +118,11 @@ def rotation_between(u: np.ndarray, v: np.ndarray, prefer: np.ndarray) -> np.nda
     c = float(np.clip(u @ v, -1.0, 1.0))
     if c > -1.0 + 1e-12:
         k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-        return np.eye(3) + k + (k @ k) / (1.0 + c)
+        rotation: np.ndarray = np.eye(3) + k + (k @ k) / (1.0 + c)
+        return rotation
     p = prefer - float(prefer @ u) * u
     if float(np.linalg.norm(p)) < 1e-6:
         p = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 1.0, 0.0])
     p = p / np.linalg.norm(p)
-    return 2.0 * np.outer(p, p) - np.eye(3)
+    reflection: np.ndarray = 2.0 * np.outer(p, p) - np.eye(3)
+    return reflection

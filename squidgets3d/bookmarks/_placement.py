@@ -82,11 +82,13 @@ def _clearances(spots: np.ndarray, polyline: np.ndarray) -> np.ndarray:
         t = (spots[:, None, 0] - a[..., 0]) / du
     v = a[..., 1] + t * (b[..., 1] - a[..., 1])
     crosses = (du != 0) & (t >= 0) & (t <= 1) & (v >= lo[..., 1]) & (v <= hi[..., 1])
-    return np.min(np.where(crosses, 0.0, d), axis=1)
+    clearances: np.ndarray = np.min(np.where(crosses, 0.0, d), axis=1)
+    return clearances
 
 
 def _to_segments(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distances [m] of 2D points `p` to segments a-b, broadcast over the leading axes."""
     ab = b - a
     t = np.clip(np.sum((p - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0, 1)
-    return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+    distances: np.ndarray = np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+    return distances

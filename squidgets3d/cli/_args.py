@@ -17,7 +17,7 @@ def vector3(text: str) -> tuple[float, float, float]:
         values = ()
     if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"expected x,y,z (three numbers), got {text!r}")
-    return values  # type: ignore[return-value]
+    return values
 
 
 def image_size(text: str) -> tuple[int, int]:

@@ -24,7 +24,7 @@ from squidgets3d.rendering import (
 _KINDS = ("silhouette", "crease", "boundary")
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "curves",
         help="find a scene's squidget curves from an eye; draw them and write them as JSON",
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     eye = np.asarray(args.eye, dtype=float) if args.eye is not None else default_eye
     lookat = np.asarray(args.look_at, dtype=float) if args.look_at is not None else default_lookat
     start = time.perf_counter()
-    curves = list(abstraction_curves(scene, eye, kinds=kinds, spacing=args.spacing))  # type: ignore[arg-type]
+    curves = list(abstraction_curves(scene, eye, kinds=kinds, spacing=args.spacing))
     elapsed = time.perf_counter() - start
     if not args.no_rig:
         curves.extend(rig_curves(scene))

@@ -33,7 +33,7 @@ def bundled_recording(scene_name: str = DEMO_SCENE, name: str = DEMO_RECORDING) 
     return folder / "recordings" / name
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "demo",
         help="the main job: replay the bundled axe-chopping recording, write pictures and report",

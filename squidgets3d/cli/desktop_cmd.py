@@ -15,7 +15,7 @@ from squidgets3d.errors import InputError
 DEFAULT_SESSION_DIR = Path("out") / "sessions"
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "desktop",
         help="pose a scene with the mouse in a window (no headset); records the session",

@@ -11,7 +11,7 @@ from squidgets3d.cli._args import add_scene_source, image_size, load_scene_sourc
 from squidgets3d.errors import InputError
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "export",
         help="export poses or a keyframe sequence as glTF, PNG frames, mp4 or USD",

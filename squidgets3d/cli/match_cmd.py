@@ -23,7 +23,7 @@ from squidgets3d.errors import MatchInputError
 from squidgets3d.matching import PRESETS, MatchWeights, match_curves
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "match",
         help="match a stroke against curves, print the matches as JSON",

@@ -10,7 +10,7 @@ from squidgets3d.cli._args import add_scene_arguments, image_size, scene_from_ar
 from squidgets3d.rendering import camera_looking_from, render_image, save_png
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "render",
         help="render a scene (or any MJCF file) to PNG, headless",

@@ -8,7 +8,7 @@ from pathlib import Path
 from squidgets3d.events import WORKFLOWS
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "replay",
         help="replay a recording through the engine; write report.json, pictures, keyframes",

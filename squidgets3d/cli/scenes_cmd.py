@@ -9,7 +9,7 @@ from pathlib import Path
 import scenes
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "scenes",
         help="list the built-in scenes, or show one scene's groups, curves and constraints",

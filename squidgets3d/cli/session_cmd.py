@@ -15,7 +15,7 @@ from pathlib import Path
 from squidgets3d.cli._args import image_size
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "session",
         help="inspect a saved session, export its poses and chains as MJCF keyframes",

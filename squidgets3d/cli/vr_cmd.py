@@ -14,7 +14,7 @@ from squidgets3d.cli._args import add_scene_source, load_scene_source
 from squidgets3d.errors import InputError
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "vr",
         help="pose a scene live in VR (OpenXR controllers, headset view); records the session",

@@ -69,7 +69,10 @@ class CurveSet:
     def world_points(self, data: mujoco.MjData) -> np.ndarray:
         """(n, 3) [m] every curve's points, stacked (needs `mj_kinematics` on `data`)."""
         rot = data.xmat[self.bodies].reshape(-1, 3, 3)
-        return data.xpos[self.bodies] + np.einsum("kij,kj->ki", rot, self.local_points)
+        points: np.ndarray = data.xpos[self.bodies] + np.einsum(
+            "kij,kj->ki", rot, self.local_points
+        )
+        return points
 
     def world_points_each(self, data: mujoco.MjData) -> tuple[np.ndarray, ...]:
         """Each curve's (k_i, 3) [m] world points (views into one stacked array)."""

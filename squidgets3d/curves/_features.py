@@ -43,13 +43,15 @@ class Segments:
 def eye_in_bodies(xpos: np.ndarray, xmat: np.ndarray, eye: np.ndarray) -> np.ndarray:
     """The eye (3,) [m, world] in every body's frame: (nbody, 3)."""
     rot = xmat.reshape(-1, 3, 3)
-    return np.einsum("bji,bj->bi", rot, eye[None, :] - xpos)
+    eye_local: np.ndarray = np.einsum("bji,bj->bi", rot, eye[None, :] - xpos)
+    return eye_local
 
 
 def facing(surfaces: Surfaces, eye_local: np.ndarray) -> np.ndarray:
     """(f,) bool: the face's front (outward normal) side faces the eye."""
     e = eye_local[surfaces.face_body]
-    return surfaces.face_dot - np.einsum("fd,fd->f", surfaces.face_normal, e) < 0.0
+    front: np.ndarray = surfaces.face_dot - np.einsum("fd,fd->f", surfaces.face_normal, e) < 0.0
+    return front
 
 
 def smooth_silhouettes(surfaces: Surfaces, eye_local: np.ndarray) -> Segments:

@@ -124,4 +124,5 @@ def join_pieces(
 
 def _cap_is_bulge(length: np.ndarray, part: np.ndarray, radius: np.ndarray) -> np.ndarray:
     """(r,) bool: an end-cap run shorter than a fraction of its half circle (an elbow bulge)."""
-    return np.isin(part, (2, 3)) & (length < CAP_JOIN_FRACTION * math.pi * radius)
+    bulge: np.ndarray = np.isin(part, (2, 3)) & (length < CAP_JOIN_FRACTION * math.pi * radius)
+    return bulge

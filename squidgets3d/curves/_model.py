@@ -75,4 +75,7 @@ class SquidgetCurve:
     def world_points(self, data: mujoco.MjData) -> np.ndarray:
         """(k, 3) [m] current world positions (needs `mj_kinematics` to have run on `data`)."""
         rot = data.xmat[self.bodies].reshape(-1, 3, 3)
-        return data.xpos[self.bodies] + np.einsum("kij,kj->ki", rot, self.local_points)
+        points: np.ndarray = data.xpos[self.bodies] + np.einsum(
+            "kij,kj->ki", rot, self.local_points
+        )
+        return points

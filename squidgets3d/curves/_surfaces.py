@@ -193,7 +193,10 @@ def _smooth_edges(
     return smooth
 
 
-_CACHE: weakref.WeakKeyDictionary[Scene, dict[tuple, Surfaces]] = weakref.WeakKeyDictionary()
+# Per scene, by (sorted groups, crease angle rounded to 1e-9 rad).
+_CACHE: weakref.WeakKeyDictionary[Scene, dict[tuple[tuple[int, ...], float], Surfaces]] = (
+    weakref.WeakKeyDictionary()
+)
 
 
 def scene_surfaces(scene: Scene, groups: Sequence[int], crease_angle: float) -> Surfaces:

@@ -79,7 +79,8 @@ def _revolve(profile: Profile, around: int = AROUND) -> Tessellation:
     def normal(nrz: tuple[float, float], i: int) -> np.ndarray:
         nr, nz = nrz
         n = np.array([nr * cos[i % around], nr * sin[i % around], nz])
-        return n / np.linalg.norm(n)
+        unit: np.ndarray = n / np.linalg.norm(n)
+        return unit
 
     for k in range(len(profile) - 1):
         r0, _, _, up0, part = profile[k]

@@ -28,7 +28,8 @@ _HIT_TOLERANCE = 1e-4  # [m] a hit this close before the test point still counts
 
 def test_points(points: np.ndarray, offsets: np.ndarray, margins: np.ndarray) -> np.ndarray:
     """(n, 3) [m, world] points moved off their surface: `points + margins * offsets`."""
-    return points + margins[:, None] * offsets
+    moved: np.ndarray = points + margins[:, None] * offsets
+    return moved
 
 
 def visible_mujoco(
@@ -51,7 +52,8 @@ def visible_mujoco(
         model, data, eye, vec, geomgroup, 1, -1, geomid, dist, None, n, mujoco.mjMAXVAL
     )
     length = np.linalg.norm(vec.reshape(n, 3), axis=1)
-    return (dist < 0.0) | (dist * length >= length - _HIT_TOLERANCE)
+    seen: np.ndarray = (dist < 0.0) | (dist * length >= length - _HIT_TOLERANCE)
+    return seen
 
 
 class Open3dOccluders:
@@ -78,4 +80,5 @@ class Open3dOccluders:
         rays = np.hstack([np.broadcast_to(eye, vec.shape), vec]).astype(np.float32)
         t_hit = scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy()
         length = np.linalg.norm(vec, axis=1)
-        return ~np.isfinite(t_hit) | (t_hit * length >= length - 10 * _HIT_TOLERANCE)
+        seen: np.ndarray = ~np.isfinite(t_hit) | (t_hit * length >= length - 10 * _HIT_TOLERANCE)
+        return seen

@@ -138,9 +138,9 @@ def action_events(
         return [ActionEvent(time_s, "set_workflow", command)]
     if command == "cycle_workflow":
         nxt = WORKFLOWS[(WORKFLOWS.index(workflow) + 1) % len(WORKFLOWS)]
-        return [ActionEvent(time_s, "set_workflow", nxt)]  # type: ignore[arg-type]
+        return [ActionEvent(time_s, "set_workflow", nxt)]
     if command in ("undo", "redo", "next_candidate", "deselect", "new_canvas"):
-        return [ActionEvent(time_s, command)]  # type: ignore[arg-type]
+        return [ActionEvent(time_s, command)]
     if command == "toggle_canvases":
         return [ActionEvent(time_s, "toggle_canvas", name) for name in canvases]
     if command == "next_keyframe" and keyframes:

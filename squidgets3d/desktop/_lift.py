@@ -26,7 +26,8 @@ def _unit(v: npt.ArrayLike, what: str) -> np.ndarray:
     n = float(np.linalg.norm(a))
     if a.shape != (3,) or not np.isfinite(n) or n < 1e-12:
         raise InputError(f"{what}: expected a non-zero finite 3-vector, got {v!r}")
-    return a / n
+    unit: np.ndarray = a / n
+    return unit
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,7 +103,8 @@ def on_view_plane(
             f"view plane: the anchor must be in front of the eye and the ray point forward "
             f"(anchor depth {depth:.3g} m, ray . forward {along:.3g})"
         )
-    return o + d * (depth / along)
+    point: np.ndarray = o + d * (depth / along)
+    return point
 
 
 def nearest_to_ray(
@@ -120,7 +122,8 @@ def nearest_to_ray(
     if not np.any(front):
         return None
     off = np.linalg.norm(rel[front] - np.outer(depth[front], d), axis=1) / depth[front]
-    return p[front][int(np.argmin(off))].copy()
+    nearest: np.ndarray = p[front][int(np.argmin(off))].copy()
+    return nearest
 
 
 def lift_sample(

@@ -16,7 +16,8 @@ from squidgets3d.desktop._lift import ViewFrame
 
 def moving_bodies(model: mujoco.MjModel) -> np.ndarray:
     """(nbody,) bool: bodies that are not welded to the world (the character, carried props)."""
-    return np.asarray(model.body_weldid) != 0
+    moving: np.ndarray = np.asarray(model.body_weldid) != 0
+    return moving
 
 
 def view_frame(scene: mujoco.MjvScene, aspect: float) -> ViewFrame:
