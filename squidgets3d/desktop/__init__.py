@@ -39,3 +39,4 @@ from squidgets3d.desktop._watch import watch_recording as watch_recording
 from squidgets3d.desktop._window import NO_DISPLAY_MESSAGE as NO_DISPLAY_MESSAGE
 from squidgets3d.desktop._window import DesktopWindow as DesktopWindow
 from squidgets3d.desktop._window import DisplayUnavailable as DisplayUnavailable
+from squidgets3d.desktop._window import WindowNotOpen as WindowNotOpen

@@ -13,7 +13,7 @@ import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from types import TracebackType
+from types import ModuleType, TracebackType
 from typing import Literal
 
 import mujoco
@@ -24,6 +24,10 @@ from squidgets3d.errors import SquidgetsError
 
 class DisplayUnavailable(SquidgetsError):
     """There is no display to open a window on (or GLFW cannot open one there)."""
+
+
+class WindowNotOpen(SquidgetsError):
+    """A per-frame call on a `DesktopWindow` that is not open."""
 
 
 NO_DISPLAY_MESSAGE = (
@@ -102,7 +106,7 @@ class DesktopWindow:
         self.inputs: list[WindowInput] = []
         self.context: mujoco.MjrContext | None = None
         self._window: object | None = None
-        self._glfw: object | None = None
+        self._glfw: ModuleType | None = None  # glfw, while open
         self._gl_get_error: Callable[[], int] | None = None
         self.gl_errors: list[int] = []
 
@@ -189,9 +193,9 @@ class DesktopWindow:
             self.context.free()
             self.context = None
         if self._window is not None:
-            glfw.destroy_window(self._window)  # type: ignore[attr-defined]
+            glfw.destroy_window(self._window)
             self._window = None
-        glfw.terminate()  # type: ignore[attr-defined]
+        glfw.terminate()
         self._glfw = None
 
     def __enter__(self) -> DesktopWindow:
@@ -205,23 +209,31 @@ class DesktopWindow:
     ) -> None:
         self.close()
 
+    def _open_glfw(self) -> ModuleType:
+        """glfw, or a clear error when the window is not open (before `open`, after `close`)."""
+        if self._glfw is None:
+            raise WindowNotOpen(
+                "the desktop window is not open: open() it first (a closed one stays closed)"
+            )
+        return self._glfw
+
     # ------------------------------------------------------------------ per frame
     def poll(self) -> list[WindowInput]:
         """Process the window system's events; return the inputs since the last poll."""
-        self._glfw.poll_events()  # type: ignore[union-attr]
+        self._open_glfw().poll_events()
         out, self.inputs = self.inputs, []
         return out
 
     @property
     def should_close(self) -> bool:
-        return bool(self._glfw.window_should_close(self._window))  # type: ignore[union-attr]
+        return bool(self._open_glfw().window_should_close(self._window))
 
     def request_close(self) -> None:
-        self._glfw.set_window_should_close(self._window, True)  # type: ignore[union-attr]
+        self._open_glfw().set_window_should_close(self._window, True)
 
     def framebuffer(self) -> mujoco.MjrRect:
         """The viewport: the whole framebuffer [pixels]."""
-        w, h = self._glfw.get_framebuffer_size(self._window)  # type: ignore[union-attr]
+        w, h = self._open_glfw().get_framebuffer_size(self._window)
         return mujoco.MjrRect(0, 0, int(w), int(h))
 
     @property
@@ -230,16 +242,16 @@ class DesktopWindow:
         if self._glfw is None or self._window is None:
             return None
         try:
-            return int(self._glfw.get_x11_window(self._window))  # type: ignore[attr-defined]
+            return int(self._glfw.get_x11_window(self._window))
         except Exception:  # not an X11 window
             return None
 
     def window_size(self) -> tuple[int, int]:
-        w, h = self._glfw.get_window_size(self._window)  # type: ignore[union-attr]
+        w, h = self._open_glfw().get_window_size(self._window)
         return int(w), int(h)
 
     def swap(self) -> None:
-        self._glfw.swap_buffers(self._window)  # type: ignore[union-attr]
+        self._open_glfw().swap_buffers(self._window)
 
     def check_gl(self) -> int:
         """Read OpenGL's error flags (kept in `gl_errors`); returns how many were set."""

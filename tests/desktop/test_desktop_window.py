@@ -11,11 +11,12 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pytest
 from window_driver import DesktopProcess, to_pixels, view_of
 
 import scenes
 from squidgets3d.curves import abstraction_curves, rig_curves
-from squidgets3d.desktop import moving_bodies, surface_hit
+from squidgets3d.desktop import DesktopWindow, WindowNotOpen, moving_bodies, surface_hit
 from squidgets3d.engine import Session, rig_body_attributes
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
 from vr import read_recording
@@ -258,3 +259,19 @@ def test_select_drag_with_ctrl_and_the_left_button(xdisplay: str, tmp_path: Path
     assert [key[0] for key in saved] == ["desktop_1", "desktop_now"]
     assert np.allclose(saved[0][2], session.qpos, rtol=0, atol=1e-9)
     assert np.allclose(session.qpos, np.asarray(summary["final_qpos"]), rtol=0, atol=1e-9)
+
+
+def test_a_window_not_open_says_so(xdisplay: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Per-frame calls before `open` and after `close` raise `WindowNotOpen` (they raised
+    AttributeError on None: mypy's union-attr, silenced by ignores before issue 16)."""
+    monkeypatch.setenv("DISPLAY", xdisplay)
+    model = scenes.load("axe_chopper").model
+    never = DesktopWindow(model, width=320, height=240)
+    with pytest.raises(WindowNotOpen, match="not open"):
+        never.poll()
+    window = DesktopWindow(model, width=320, height=240).open()
+    window.poll()  # open: the same call works
+    window.close()
+    for call in (window.poll, window.swap, window.request_close, window.framebuffer):
+        with pytest.raises(WindowNotOpen, match="not open: open\\(\\) it first"):
+            call()
