@@ -344,7 +344,7 @@ def sidecar_for(
     if sidecar is False:
         return None
     if sidecar is not None:
-        return sidecar  # type: ignore[no-any-return]
+        return sidecar  # type: ignore[no-any-return]  # the caller's path or mapping, as given
     if source is None:
         return None
     beside = sidecar_beside(source)

@@ -18,11 +18,11 @@ import numpy.typing as npt
 from squidgets3d.errors import InputError
 
 Hand = Literal["left", "right"]
-HANDS: tuple[str, ...] = get_args(Hand)
+HANDS: tuple[Hand, ...] = get_args(Hand)
 
 # Digital buttons a controller sample may report as pressed.
 Button = Literal["a", "b", "menu", "system", "thumbstick"]
-BUTTONS: tuple[str, ...] = get_args(Button)
+BUTTONS: tuple[Button, ...] = get_args(Button)
 
 # Discrete actions the engine understands (mapped from buttons, or explicit in a recording).
 Action = Literal[
@@ -44,7 +44,7 @@ Action = Literal[
     "save",  # write the session file to Session.save_path
     "export_keyframes",  # write the keyframes file beside the session file
 ]
-ACTIONS: tuple[str, ...] = get_args(Action)
+ACTIONS: tuple[Action, ...] = get_args(Action)
 # Actions whose argument is a required non-empty string; every other action takes none.
 ACTIONS_WITH_ARGUMENT: tuple[str, ...] = (
     "set_workflow",
@@ -63,7 +63,7 @@ CHAIN_SEPARATOR = ","
 SCRUB_SEPARATOR = "="
 
 Workflow = Literal["one_stroke", "select_manipulate", "select_drag"]
-WORKFLOWS: tuple[str, ...] = get_args(Workflow)
+WORKFLOWS: tuple[Workflow, ...] = get_args(Workflow)
 
 _QUAT_NORM_TOL = 1e-3
 _MAX_COORDINATE = 1000.0  # [m] nothing a person reaches is farther from the scene's origin

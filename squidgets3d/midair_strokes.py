@@ -189,6 +189,7 @@ def load_midair_stroke(path: str | os.PathLike[str]) -> MidairStroke:
     return MidairStroke(
         path=file,
         user=user,
+        # _NAME's groups admit only the Plane, Shape and Size literals
         plane=plane,  # type: ignore[arg-type]
         shape=shape,  # type: ignore[arg-type]
         size=size,  # type: ignore[arg-type]

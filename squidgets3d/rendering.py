@@ -75,7 +75,8 @@ def camera_looking_from(eye: npt.ArrayLike, lookat: npt.ArrayLike) -> CameraSpec
         raise InputError("camera: eye and lookat coincide")
     azimuth = math.degrees(math.atan2(forward[1], forward[0]))
     elevation = math.degrees(math.asin(np.clip(forward[2] / distance, -1.0, 1.0)))
-    return CameraSpec(tuple(float(v) for v in target), distance, azimuth, elevation)  # type: ignore[arg-type]
+    x, y, z = (float(v) for v in target)
+    return CameraSpec((x, y, z), distance, azimuth, elevation)
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,8 +111,9 @@ def default_camera(scene: Scene) -> CameraSpec:
     centre, extent = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) / 2
     fovy = math.radians(45.0)
     distance = 1.15 * extent / math.tan(fovy / 2)
+    x, y, z = (float(v) for v in centre)
     return CameraSpec(
-        tuple(float(v) for v in centre),  # type: ignore[arg-type]
+        (x, y, z),
         distance,
         float(m.vis.global_.azimuth),
         float(m.vis.global_.elevation),
@@ -198,8 +200,9 @@ def camera_framing(
             break
         centre = centre + distance * (du * right + dv * up)
     distance = fitted(centre)[0]  # the fit at the final look-at point
+    cx, cy, cz = (float(c) for c in centre)
     return CameraSpec(
-        tuple(float(c) for c in centre),  # type: ignore[arg-type]
+        (cx, cy, cz),
         max(distance, 1e-3),
         float(azimuth),
         float(elevation),

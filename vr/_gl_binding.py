@@ -67,7 +67,7 @@ def choose_graphics(
             f"the GLX binding{why} needs an X display and DISPLAY is not set (start an X "
             "server or Xvfb and set DISPLAY; with Monado, --graphics egl needs none)"
         )
-    return requested  # type: ignore[return-value]
+    return requested  # type: ignore[return-value]  # checked against GRAPHICS_CHOICES above
 
 
 def extensions_for(graphics: Graphics) -> list[str]:
@@ -83,6 +83,8 @@ class GL:
 
     def __init__(self, get_proc: object) -> None:
         def load(name: str, restype: object, *argtypes: object) -> Callable[..., Any]:
+            # get_proc: the context's GetProcAddress (PyOpenGL's, untyped); ctypes' CFUNCTYPE
+            # stubs take no PyOpenGL type or int address
             address = get_proc(name.encode())  # type: ignore[operator]
             if not address:
                 raise VRError(f"OpenGL function {name} not available")
@@ -120,11 +122,13 @@ class GLContext(Protocol):
 
 def _address(handle: object) -> int:
     """The address a ctypes handle holds; 0 for NULL."""
+    # `handle`: any ctypes pointer or integer handle (PyOpenGL's); ctypes' stubs want _CData
     return int(ctypes.cast(handle, ctypes.c_void_p).value or 0)  # type: ignore[arg-type]
 
 
 def _field_types(structure: type[ctypes.Structure]) -> dict[str, object]:
     """A binding struct's field types (PyOpenGL's opaque pointer types for handles)."""
+    # _fields_ holds (name, type) pairs, and 3-tuples for bit fields (none in these structs)
     return dict(structure._fields_)  # type: ignore[arg-type]
 
 
@@ -202,6 +206,7 @@ class EglContext:
     def binding(self) -> xr.GraphicsBindingEGLMNDX:
         """The OpenXR graphics binding for this context."""
         types = _field_types(xr.GraphicsBindingEGLMNDX)
+        # ctypes.cast's stubs take no PyOpenGL pointer type (the fields' types) as target
         return xr.GraphicsBindingEGLMNDX(
             get_proc_address=self.get_proc_address,
             display=ctypes.cast(_VOID_P(self.display), types["display"]),  # type: ignore[arg-type]
@@ -303,6 +308,7 @@ class GlxContext:
     def binding(self) -> xr.GraphicsBindingOpenGLXlibKHR:
         """The OpenXR graphics binding for this context."""
         types = _field_types(xr.GraphicsBindingOpenGLXlibKHR)
+        # ctypes.cast's stubs take no PyOpenGL pointer type (the fields' types) as target
         return xr.GraphicsBindingOpenGLXlibKHR(
             x_display=ctypes.cast(_VOID_P(self.display), types["x_display"]),  # type: ignore[arg-type]
             visualid=self.visual_id,

@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 import xr
 
+from scenes import Scene
 from squidgets3d.overlays import (
     Backdrop,
     FrameContent,
@@ -182,7 +183,7 @@ def menu_content(
 
 
 def run_with_headset(
-    scene: object,
+    scene: Scene,
     feed: LiveFeed,
     summary: LiveSummary,
     placement: StagePlacement,
@@ -198,7 +199,7 @@ def run_with_headset(
     graphics: str = "auto",
 ) -> None:
     """Frames on this thread, input on another, until stopped, `frames` done or lost."""
-    model = scene.model  # type: ignore[attr-defined]
+    model = scene.model
     render_data = mujoco.MjData(model)
     shadow = StrokeShadow(feed.session.hands)
     feed.record_listeners.append(shadow.feed)

@@ -173,7 +173,7 @@ class LiveControls:
         if action not in ACTIONS:
             logger.warning("button %s: this engine has no action %r; ignored", button, action)
             return []
-        return [ActionEvent(t, action)]  # type: ignore[arg-type]
+        return [ActionEvent(t, action)]
 
     def _point_and_pick(self, sample: ControllerSample) -> list[InputEvent]:
         previous = self._trigger.get(sample.hand, 0.0)
@@ -227,7 +227,7 @@ class LiveControls:
         if item.action == "set_workflow":
             with self._lock:
                 self._context = dataclasses.replace(self._context, workflow=str(item.argument))
-        return [ActionEvent(t, item.action, item.argument)]  # type: ignore[arg-type]
+        return [ActionEvent(t, item.action, item.argument)]
 
     def _toggle_scrub(self, chain: str | None) -> None:
         if self.scrubbing is not None or chain is None:

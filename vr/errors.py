@@ -16,6 +16,9 @@ class VRError(SquidgetsError):
 class RuntimeUnavailable(VRError):
     """No usable OpenXR runtime: says what to install or start."""
 
+    advice: str | None = None
+    """Lines a command attaches for the CLI to print below the error (`squidgets3d vr`)."""
+
 
 class MonadoNotFound(RuntimeUnavailable):
     """Monado (the OpenXR runtime of the headless tests) is missing: says how to install it."""

@@ -451,6 +451,7 @@ def start_python_in_runtime(
         install = install if install is not None else find_monado()
         client_env = install.library_environment()
     env = _runtime_env(install, client_env, extra_env)
+    # Popen's overloads cannot be chosen from **popen_kwargs (text or bytes unknown)
     return subprocess.Popen(python_command(install, args), env=env, **popen_kwargs)  # type: ignore[call-overload,no-any-return]
 
 

@@ -20,6 +20,7 @@ import socket
 import struct
 from dataclasses import dataclass, field, replace
 from types import TracebackType
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -205,15 +206,15 @@ def pack_state(state: RemoteState) -> bytes:
     return RECORD.pack(*values)
 
 
-def _unpack_pose(v: tuple) -> RemotePose:  # type: ignore[type-arg]
+def _unpack_pose(v: tuple[Any, ...]) -> RemotePose:  # `RECORD.unpack`'s values
     return RemotePose(orientation_xyzw=v[0:4], position=v[4:7])
 
 
-def _unpack_view(v: tuple) -> RemoteView:  # type: ignore[type-arg]
+def _unpack_view(v: tuple[Any, ...]) -> RemoteView:  # `RECORD.unpack`'s values
     return RemoteView(fov=v[0:4], pose=_unpack_pose(v[4:11]))
 
 
-def _unpack_controller(v: tuple) -> RemoteController:  # type: ignore[type-arg]
+def _unpack_controller(v: tuple[Any, ...]) -> RemoteController:  # `RECORD.unpack`'s values
     buttons = dict(zip(_BUTTON_NAMES, v[26:39], strict=True))
     return RemoteController(
         pose=_unpack_pose(v[0:7]),

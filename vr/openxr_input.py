@@ -30,14 +30,14 @@ import ctypes
 import logging
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 from typing import Any
 
 import xr
 
-from squidgets3d.events import ControllerSample, HeadSample, Pose
+from squidgets3d.events import HANDS, ControllerSample, Hand, HeadSample, Pose
 from vr._xr_session import SessionStatus, describe, quietly
 from vr.bindings import DEFAULT_BINDINGS, Bindings
 from vr.coordinates import StagePlacement, openxr_pose_to_world
@@ -45,7 +45,6 @@ from vr.errors import RuntimeLost, RuntimeUnavailable, SessionNotFocused, VRErro
 
 logger = logging.getLogger(__name__)
 
-HANDS = ("left", "right")
 REPLAY_HINT = "Without a headset, `squidgets3d replay RECORDING` replays a recorded session."
 NO_RUNTIME_MESSAGE = (
     "No OpenXR runtime found ({detail}). Install one and make it the active runtime (Monado, "
@@ -407,12 +406,12 @@ class OpenXRInput:
             return False
         return True
 
-    def _state(self, name: str, hand: str, getter: object) -> Any:
+    def _state(self, name: str, hand: str, getter: Callable[..., Any]) -> Any:
         assert self._session is not None
         info = xr.ActionStateGetInfo(
             action=self._actions[name], subaction_path=self._hand_paths[hand]
         )
-        return getter(self._session, info)  # type: ignore[operator]
+        return getter(self._session, info)  # an xr.get_action_state_* (pyopenxr: untyped)
 
     def _locate(
         self, space: xr.Space, xr_time: int
@@ -437,7 +436,7 @@ class OpenXRInput:
         return openxr_pose_to_world(position, orientation, self.placement)
 
     def _controller_sample(
-        self, hand: str, xr_time: int, seconds: float, focused: bool
+        self, hand: Hand, xr_time: int, seconds: float, focused: bool
     ) -> ControllerSample:
         trigger = squeeze = 0.0
         stick = (0.0, 0.0)
@@ -471,7 +470,7 @@ class OpenXRInput:
         fallback = self._last_pose.get(hand, Pose(position=self.placement.translation))
         return ControllerSample(
             time=seconds,
-            hand=hand,  # type: ignore[arg-type]
+            hand=hand,
             pose=pose if pose is not None else fallback,
             trigger=trigger,
             squeeze=squeeze,

@@ -86,6 +86,7 @@ class Bookmark:
             and np.array_equal(self.qpos, other.qpos)
         )
 
+    # unhashable (array fields; == compares them): object's __hash__ is a method to mypy
     __hash__ = None  # type: ignore[assignment]
 
 
@@ -178,6 +179,7 @@ class Board:
             other.chains,
         )
 
+    # unhashable (array fields; == compares them): object's __hash__ is a method to mypy
     __hash__ = None  # type: ignore[assignment]
 
     # ------------------------------------------------------------------ lookup

@@ -8,12 +8,16 @@ and inside its rectangle (`Canvas.takes`); it is then projected onto the plane.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from squidgets3d.bookmarks._motion import Similarity
 from squidgets3d.errors import InputError
+
+if TYPE_CHECKING:
+    from scenes import CanvasSpec
 
 # A stroke is drawn on a canvas when its mean distance to the plane is at most this [m]
 # (mid-air strokes err ~9 mm in depth, median; a hand drawing "on" a panel stays within a
@@ -100,15 +104,15 @@ class Canvas:
         object.__setattr__(self, "visible", bool(self.visible))
 
     @classmethod
-    def from_spec(cls, spec: object) -> Canvas:
+    def from_spec(cls, spec: CanvasSpec) -> Canvas:
         """From a scene definition's `CanvasSpec`."""
         return cls(
-            spec.name,  # type: ignore[attr-defined]
-            spec.centre,  # type: ignore[attr-defined]
-            spec.normal,  # type: ignore[attr-defined]
-            spec.up,  # type: ignore[attr-defined]
-            spec.size,  # type: ignore[attr-defined]
-            tuple(spec.attributes),  # type: ignore[attr-defined]
+            spec.name,
+            np.asarray(spec.centre, dtype=float),
+            np.asarray(spec.normal, dtype=float),
+            np.asarray(spec.up, dtype=float),
+            spec.size,
+            tuple(spec.attributes),
         )
 
     def __eq__(self, other: object) -> bool:
@@ -122,6 +126,7 @@ class Canvas:
             and np.array_equal(self.up, other.up)
         )
 
+    # unhashable (array fields; == compares them): object's __hash__ is a method to mypy
     __hash__ = None  # type: ignore[assignment]
 
     @property

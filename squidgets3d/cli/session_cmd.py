@@ -11,8 +11,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from squidgets3d.cli._args import image_size
+
+if TYPE_CHECKING:  # imported where used: the CLI starts without them
+    from squidgets3d.engine import Session
+    from squidgets3d.persistence import SavedSession
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -75,9 +80,9 @@ def _mjcf_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _open(  # type: ignore[no-untyped-def]
+def _open(
     path: Path, mjcf: Path | None = None, sidecar: Path | None = None
-):
+) -> tuple[SavedSession, Session]:
     """The saved session's scene and a Session holding it (read and checked first)."""
     import scenes
     from squidgets3d.engine import Session

@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         return _run(args)
     except RuntimeUnavailable as exc:
         if advises(exc):
-            exc.advice = runtime_advice()  # type: ignore[attr-defined]
+            exc.advice = runtime_advice()
         raise
 
 
@@ -202,12 +202,14 @@ def _run(args: argparse.Namespace) -> int:
     if last is not None:
         print(f"last curve: {last.curve} ({last.kind})")
     if not args.headless_input:
+        # to_json's values are object to mypy; these two are floats [s]
         print(
             f"frames: {summary.frames} ({summary.rendered} rendered, OpenGL through "
             f"{summary.graphics.upper() or 'n/a'}), frame time p50 "
             f"{_ms(data['frame_time_p50'])}, p95 {_ms(data['frame_time_p95'])}"  # type: ignore[arg-type]
         )
     if summary.drag_latencies:
+        # floats [s], as above
         print(
             f"drag updates: {len(summary.drag_latencies)}, sample to applied edit p50 "
             f"{_ms(data['drag_latency_p50'])}, p95 {_ms(data['drag_latency_p95'])}"  # type: ignore[arg-type]

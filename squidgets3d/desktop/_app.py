@@ -238,6 +238,7 @@ class DesktopApp:
             if self._camera_drag is not None:
                 height = max(1, self.window.window_size()[1])
                 self.camera.move(
+                    # a CameraMotion: set only from the camera drag bindings
                     self._camera_drag,  # type: ignore[arg-type]
                     (raw.x - px) / height,
                     (raw.y - py) / height,
@@ -357,6 +358,7 @@ class DesktopApp:
         return rec.with_name(rec.name.removesuffix(".jsonl"))
 
     def _exported(self, paths: object) -> None:
+        # the engine thread hands `export()`'s list[Path] back as object
         names = ", ".join(p.name for p in paths)  # type: ignore[attr-defined]
         self.message = f"exported: {names}"
 

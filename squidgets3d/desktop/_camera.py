@@ -34,8 +34,9 @@ ZOOM_PER_SCROLL = 0.02
 
 def camera_spec(camera: mujoco.MjvCamera) -> CameraSpec:
     """The free camera's look-at [m], distance [m], azimuth and elevation [deg]."""
+    x, y, z = (float(v) for v in camera.lookat)
     return CameraSpec(
-        tuple(float(v) for v in camera.lookat),  # type: ignore[arg-type]
+        (x, y, z),
         float(camera.distance),
         float(camera.azimuth),
         float(camera.elevation),

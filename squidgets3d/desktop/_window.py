@@ -153,6 +153,7 @@ class DesktopWindow:
                 self.inputs.append(
                     MouseButton(
                         time.perf_counter(),
+                        # the dict's keys are glfw's untyped constants: its values are str to mypy
                         name,  # type: ignore[arg-type]
                         action == glfw.PRESS,
                         bool(mods & glfw.MOD_CONTROL),

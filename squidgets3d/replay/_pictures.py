@@ -60,8 +60,8 @@ def edit_pictures(
             and curve.kind != "bookmark"
         ):
             kind = np.array(COLOURS.get(curve.kind, COLOURS["selected"]), dtype=float)
-            pale = tuple(int(v) for v in 0.45 * kind + 0.55 * 255.0)
-            overlays.append(Overlay(former, rgb=pale, width=0.006, closed=curve.closed))  # type: ignore[arg-type]
+            r, g, b = (int(v) for v in 0.45 * kind + 0.55 * 255.0)
+            overlays.append(Overlay(former, rgb=(r, g, b), width=0.006, closed=curve.closed))
         if curve is not None:
             overlays.append(
                 Overlay(
