@@ -24,7 +24,7 @@ import mujoco
 import numpy as np
 
 from scenes import Scene
-from squidgets3d.desktop._camera import CameraController, head_pose
+from squidgets3d.desktop._camera import CameraController, CameraMotion, head_pose
 from squidgets3d.desktop._engine import EngineThread, EngineView, status_now
 from squidgets3d.desktop._files import (
     camera_json,
@@ -119,7 +119,7 @@ class DesktopApp:
         self.data = mujoco.MjData(scene.model)
         self._drawn_qpos: np.ndarray | None = None
         self._refusals = 0
-        self._camera_drag: str | None = None
+        self._camera_drag: CameraMotion | None = None
         self._cursor = (0.0, 0.0)
         self._head_changes = -1
         self._drag_anchor: np.ndarray | None = None
@@ -238,8 +238,7 @@ class DesktopApp:
             if self._camera_drag is not None:
                 height = max(1, self.window.window_size()[1])
                 self.camera.move(
-                    # a CameraMotion: set only from the camera drag bindings
-                    self._camera_drag,  # type: ignore[arg-type]
+                    self._camera_drag,
                     (raw.x - px) / height,
                     (raw.y - py) / height,
                 )
@@ -357,9 +356,8 @@ class DesktopApp:
         rec = self.summary.recording
         return rec.with_name(rec.name.removesuffix(".jsonl"))
 
-    def _exported(self, paths: object) -> None:
-        # the engine thread hands `export()`'s list[Path] back as object
-        names = ", ".join(p.name for p in paths)  # type: ignore[attr-defined]
+    def _exported(self, paths: list[Path]) -> None:
+        names = ", ".join(p.name for p in paths)
         self.message = f"exported: {names}"
 
     def _write_keyframes(self) -> Path:

@@ -18,6 +18,7 @@ import threading
 import time
 from collections.abc import Callable, Collection
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -29,6 +30,8 @@ from squidgets3d.overlays import DRAWN_POINTS, FrameContent, snapshot
 from squidgets3d.recording import RecordingWriter
 
 logger = logging.getLogger(__name__)
+
+_T = TypeVar("_T")
 
 # The engine republishes at most this often while events keep coming (a drag, a stroke);
 # after an edit and when its queue runs dry it publishes at once.
@@ -74,8 +77,7 @@ class _Event:
 
 @dataclass(frozen=True)
 class _Call:
-    work: Callable[[Session], object]
-    done: Callable[[object], None] | None
+    run: Callable[[Session], None]  # the work, then its `done` with the result
 
 
 @dataclass(frozen=True)
@@ -131,13 +133,17 @@ class EngineThread:
         self._raise()
         self._put(_Event(event, released_at))
 
-    def call(
-        self, work: Callable[[Session], object], done: Callable[[object], None] | None = None
-    ) -> None:
+    def call(self, work: Callable[[Session], _T], done: Callable[[_T], None] | None = None) -> None:
         """Run `work(session)` on the engine thread after what is queued; `done(result)`
         there too (e.g. saving the session file)."""
         self._raise()
-        self._put(_Call(work, done))
+
+        def run(session: Session) -> None:
+            result = work(session)
+            if done is not None:
+                done(result)
+
+        self._put(_Call(run))
 
     def redraw(self, kinds: Collection[str] | None, points_per_curve: int) -> None:
         """Publish a view with these curve kinds and points per curve."""
@@ -202,9 +208,7 @@ class EngineThread:
             self._kinds, self._points = job.kinds, job.points_per_curve
             return True
         if isinstance(job, _Call):
-            result = job.work(self.session)
-            if job.done is not None:
-                job.done(result)
+            job.run(self.session)
             return True
         try:
             records = self.session.feed(job.event)

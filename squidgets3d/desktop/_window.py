@@ -144,17 +144,17 @@ class DesktopWindow:
         keys = _key_names(glfw)
 
         def button(_w: object, which: int, action: int, mods: int) -> None:
-            name = {
+            names: dict[int, Button] = {
                 glfw.MOUSE_BUTTON_LEFT: "left",
                 glfw.MOUSE_BUTTON_RIGHT: "right",
                 glfw.MOUSE_BUTTON_MIDDLE: "middle",
-            }.get(which)
+            }
+            name = names.get(which)
             if name is not None and action in (glfw.PRESS, glfw.RELEASE):
                 self.inputs.append(
                     MouseButton(
                         time.perf_counter(),
-                        # the dict's keys are glfw's untyped constants: its values are str to mypy
-                        name,  # type: ignore[arg-type]
+                        name,
                         action == glfw.PRESS,
                         bool(mods & glfw.MOD_CONTROL),
                         bool(mods & glfw.MOD_SHIFT),
