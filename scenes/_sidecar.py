@@ -28,7 +28,7 @@ import json
 import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import mujoco
 
@@ -337,14 +337,15 @@ def _parse(doc: Mapping[str, Any], model: mujoco.MjModel, where: str) -> Squidge
 
 
 def sidecar_for(
-    source: str | os.PathLike[str] | None, sidecar: Any
+    source: str | os.PathLike[str] | None,
+    sidecar: str | os.PathLike[str] | Mapping[str, Any] | Literal[False] | None,
 ) -> str | os.PathLike[str] | Mapping[str, Any] | None:
     """The sidecar `load_mjcf` applies: `sidecar` when given, None when False, else the
     file beside `source` if there is one."""
     if sidecar is False:
         return None
     if sidecar is not None:
-        return sidecar  # type: ignore[no-any-return]  # the caller's path or mapping, as given
+        return sidecar
     if source is None:
         return None
     beside = sidecar_beside(source)

@@ -24,7 +24,7 @@ import xr
 from vr.errors import VRError
 
 Graphics = Literal["egl", "glx"]
-GRAPHICS_CHOICES: tuple[str, ...] = ("auto", "egl", "glx")
+GRAPHICS_CHOICES: tuple[Graphics | Literal["auto"], ...] = ("auto", "egl", "glx")
 
 _VOID_P = ctypes.c_void_p
 _UINT = ctypes.c_uint
@@ -54,20 +54,23 @@ def choose_graphics(
         )
     has_mndx = xr.MNDX_EGL_ENABLE_EXTENSION_NAME in runtime_extensions
     automatic = requested == "auto"
-    if automatic:
-        requested = "egl" if has_mndx and not display else "glx"
-    if requested == "egl" and not has_mndx:
+    graphics: Graphics
+    if requested == "auto":
+        graphics = "egl" if has_mndx and not display else "glx"
+    else:
+        graphics = requested
+    if graphics == "egl" and not has_mndx:
         raise VRError(
             f"--graphics egl needs {xr.MNDX_EGL_ENABLE_EXTENSION_NAME}, which this runtime does "
             "not offer (Monado does); use --graphics glx with an X display"
         )
-    if requested == "glx" and not display:
+    if graphics == "glx" and not display:
         why = f" (the runtime lacks {xr.MNDX_EGL_ENABLE_EXTENSION_NAME})" if automatic else ""
         raise VRError(
             f"the GLX binding{why} needs an X display and DISPLAY is not set (start an X "
             "server or Xvfb and set DISPLAY; with Monado, --graphics egl needs none)"
         )
-    return requested  # type: ignore[return-value]  # checked against GRAPHICS_CHOICES above
+    return graphics
 
 
 def extensions_for(graphics: Graphics) -> list[str]:
