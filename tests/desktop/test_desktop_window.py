@@ -261,17 +261,38 @@ def test_select_drag_with_ctrl_and_the_left_button(xdisplay: str, tmp_path: Path
     assert np.allclose(session.qpos, np.asarray(summary["final_qpos"]), rtol=0, atol=1e-9)
 
 
-def test_a_window_not_open_says_so(xdisplay: str, monkeypatch: pytest.MonkeyPatch) -> None:
+_OPEN_CLOSE_POLL = """
+import scenes
+from squidgets3d.desktop import DesktopWindow, WindowNotOpen
+
+window = DesktopWindow(scenes.load("axe_chopper").model, width=320, height=240).open()
+window.poll()  # open: the call works
+window.close()
+for call in (window.poll, window.swap, window.request_close, window.framebuffer):
+    try:
+        call()
+    except WindowNotOpen as exc:
+        print(f"{call.__name__}: {exc}")
+"""
+
+
+def test_a_window_not_open_says_so(xdisplay: str) -> None:
     """Per-frame calls before `open` and after `close` raise `WindowNotOpen` (they raised
-    AttributeError on None: mypy's union-attr, silenced by ignores before issue 16)."""
-    monkeypatch.setenv("DISPLAY", xdisplay)
-    model = scenes.load("axe_chopper").model
-    never = DesktopWindow(model, width=320, height=240)
+    AttributeError on None: mypy's union-attr, silenced by ignores before issue 16). The
+    window opens in a process of its own, as the app's tests run it: GLFW in this one could
+    meet the GL state earlier tests left."""
+    never = DesktopWindow(scenes.load("axe_chopper").model, width=320, height=240)
     with pytest.raises(WindowNotOpen, match="not open"):
         never.poll()
-    window = DesktopWindow(model, width=320, height=240).open()
-    window.poll()  # open: the same call works
-    window.close()
-    for call in (window.poll, window.swap, window.request_close, window.framebuffer):
-        with pytest.raises(WindowNotOpen, match="not open: open\\(\\) it first"):
-            call()
+    done = subprocess.run(
+        [sys.executable, "-c", _OPEN_CLOSE_POLL],
+        env={**os.environ, "DISPLAY": xdisplay},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    said = "the desktop window is not open: open() it first (a closed one stays closed)"
+    assert done.stdout.splitlines() == [
+        f"{name}: {said}" for name in ("poll", "swap", "request_close", "framebuffer")
+    ], done.stderr
