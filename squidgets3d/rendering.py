@@ -62,7 +62,8 @@ class CameraSpec:
         """(3,) [m] where the camera is: `distance` back from `lookat` along its view."""
         az, el = math.radians(self.azimuth), math.radians(self.elevation)
         forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-        return np.asarray(self.lookat, dtype=float) - self.distance * forward
+        eye: np.ndarray = np.asarray(self.lookat, dtype=float) - self.distance * forward
+        return eye
 
 
 def camera_looking_from(eye: npt.ArrayLike, lookat: npt.ArrayLike) -> CameraSpec:
@@ -74,7 +75,8 @@ def camera_looking_from(eye: npt.ArrayLike, lookat: npt.ArrayLike) -> CameraSpec
         raise InputError("camera: eye and lookat coincide")
     azimuth = math.degrees(math.atan2(forward[1], forward[0]))
     elevation = math.degrees(math.asin(np.clip(forward[2] / distance, -1.0, 1.0)))
-    return CameraSpec(tuple(float(v) for v in target), distance, azimuth, elevation)  # type: ignore[arg-type]
+    x, y, z = (float(v) for v in target)
+    return CameraSpec((x, y, z), distance, azimuth, elevation)
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,8 +111,9 @@ def default_camera(scene: Scene) -> CameraSpec:
     centre, extent = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) / 2
     fovy = math.radians(45.0)
     distance = 1.15 * extent / math.tan(fovy / 2)
+    x, y, z = (float(v) for v in centre)
     return CameraSpec(
-        tuple(float(v) for v in centre),  # type: ignore[arg-type]
+        (x, y, z),
         distance,
         float(m.vis.global_.azimuth),
         float(m.vis.global_.elevation),
@@ -145,7 +148,8 @@ def geom_box_corners(
     local = aabb[:, None, :3] + _BOX_SIGNS[None] * aabb[:, None, 3:]  # (g, 8, 3)
     rot = data.geom_xmat[index].reshape(-1, 3, 3)
     world = np.einsum("gij,gkj->gki", rot, local) + data.geom_xpos[index][:, None, :]
-    return world.reshape(-1, 3)
+    corners: np.ndarray = world.reshape(-1, 3)
+    return corners
 
 
 def camera_framing(
@@ -196,8 +200,9 @@ def camera_framing(
             break
         centre = centre + distance * (du * right + dv * up)
     distance = fitted(centre)[0]  # the fit at the final look-at point
+    cx, cy, cz = (float(c) for c in centre)
     return CameraSpec(
-        tuple(float(c) for c in centre),  # type: ignore[arg-type]
+        (cx, cy, cz),
         max(distance, 1e-3),
         float(azimuth),
         float(elevation),
@@ -279,7 +284,7 @@ class SceneRenderer:
         for overlay in overlays:
             if not overlay.on_top:
                 add_overlay_tubes(scn, overlay)
-        image = self._renderer.render().copy()
+        image: np.ndarray = self._renderer.render().copy()
         on_top = [o for o in overlays if o.on_top]
         for layer in sorted({o.layer for o in on_top}):
             # One pass per layer with only its overlays, rendered as segmentation (each tube

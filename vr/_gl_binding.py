@@ -24,7 +24,7 @@ import xr
 from vr.errors import VRError
 
 Graphics = Literal["egl", "glx"]
-GRAPHICS_CHOICES: tuple[str, ...] = ("auto", "egl", "glx")
+GRAPHICS_CHOICES: tuple[Graphics | Literal["auto"], ...] = ("auto", "egl", "glx")
 
 _VOID_P = ctypes.c_void_p
 _UINT = ctypes.c_uint
@@ -54,20 +54,23 @@ def choose_graphics(
         )
     has_mndx = xr.MNDX_EGL_ENABLE_EXTENSION_NAME in runtime_extensions
     automatic = requested == "auto"
-    if automatic:
-        requested = "egl" if has_mndx and not display else "glx"
-    if requested == "egl" and not has_mndx:
+    graphics: Graphics
+    if requested == "auto":
+        graphics = "egl" if has_mndx and not display else "glx"
+    else:
+        graphics = requested
+    if graphics == "egl" and not has_mndx:
         raise VRError(
             f"--graphics egl needs {xr.MNDX_EGL_ENABLE_EXTENSION_NAME}, which this runtime does "
             "not offer (Monado does); use --graphics glx with an X display"
         )
-    if requested == "glx" and not display:
+    if graphics == "glx" and not display:
         why = f" (the runtime lacks {xr.MNDX_EGL_ENABLE_EXTENSION_NAME})" if automatic else ""
         raise VRError(
             f"the GLX binding{why} needs an X display and DISPLAY is not set (start an X "
             "server or Xvfb and set DISPLAY; with Monado, --graphics egl needs none)"
         )
-    return requested  # type: ignore[return-value]
+    return graphics
 
 
 def extensions_for(graphics: Graphics) -> list[str]:
@@ -83,10 +86,12 @@ class GL:
 
     def __init__(self, get_proc: object) -> None:
         def load(name: str, restype: object, *argtypes: object) -> Callable[..., Any]:
+            # get_proc: the context's GetProcAddress (PyOpenGL's, untyped); ctypes' CFUNCTYPE
+            # stubs take no PyOpenGL type or int address
             address = get_proc(name.encode())  # type: ignore[operator]
             if not address:
                 raise VRError(f"OpenGL function {name} not available")
-            return ctypes.CFUNCTYPE(restype, *argtypes)(address)  # type: ignore[no-any-return,arg-type]
+            return ctypes.CFUNCTYPE(restype, *argtypes)(address)  # type: ignore[arg-type]
 
         self.gen_framebuffers = load("glGenFramebuffers", None, _INT, ctypes.POINTER(_UINT))
         self.delete_framebuffers = load("glDeleteFramebuffers", None, _INT, ctypes.POINTER(_UINT))
@@ -120,11 +125,13 @@ class GLContext(Protocol):
 
 def _address(handle: object) -> int:
     """The address a ctypes handle holds; 0 for NULL."""
+    # `handle`: any ctypes pointer or integer handle (PyOpenGL's); ctypes' stubs want _CData
     return int(ctypes.cast(handle, ctypes.c_void_p).value or 0)  # type: ignore[arg-type]
 
 
 def _field_types(structure: type[ctypes.Structure]) -> dict[str, object]:
     """A binding struct's field types (PyOpenGL's opaque pointer types for handles)."""
+    # _fields_ holds (name, type) pairs, and 3-tuples for bit fields (none in these structs)
     return dict(structure._fields_)  # type: ignore[arg-type]
 
 
@@ -202,6 +209,7 @@ class EglContext:
     def binding(self) -> xr.GraphicsBindingEGLMNDX:
         """The OpenXR graphics binding for this context."""
         types = _field_types(xr.GraphicsBindingEGLMNDX)
+        # ctypes.cast's stubs take no PyOpenGL pointer type (the fields' types) as target
         return xr.GraphicsBindingEGLMNDX(
             get_proc_address=self.get_proc_address,
             display=ctypes.cast(_VOID_P(self.display), types["display"]),  # type: ignore[arg-type]
@@ -303,6 +311,7 @@ class GlxContext:
     def binding(self) -> xr.GraphicsBindingOpenGLXlibKHR:
         """The OpenXR graphics binding for this context."""
         types = _field_types(xr.GraphicsBindingOpenGLXlibKHR)
+        # ctypes.cast's stubs take no PyOpenGL pointer type (the fields' types) as target
         return xr.GraphicsBindingOpenGLXlibKHR(
             x_display=ctypes.cast(_VOID_P(self.display), types["x_display"]),  # type: ignore[arg-type]
             visualid=self.visual_id,

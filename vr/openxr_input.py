@@ -30,14 +30,14 @@ import ctypes
 import logging
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 from typing import Any
 
 import xr
 
-from squidgets3d.events import ControllerSample, HeadSample, Pose
+from squidgets3d.events import HANDS, ControllerSample, Hand, HeadSample, Pose
 from vr._xr_session import SessionStatus, describe, quietly
 from vr.bindings import DEFAULT_BINDINGS, Bindings
 from vr.coordinates import StagePlacement, openxr_pose_to_world
@@ -45,7 +45,6 @@ from vr.errors import RuntimeLost, RuntimeUnavailable, SessionNotFocused, VRErro
 
 logger = logging.getLogger(__name__)
 
-HANDS = ("left", "right")
 REPLAY_HINT = "Without a headset, `squidgets3d replay RECORDING` replays a recorded session."
 NO_RUNTIME_MESSAGE = (
     "No OpenXR runtime found ({detail}). Install one and make it the active runtime (Monado, "
@@ -407,12 +406,12 @@ class OpenXRInput:
             return False
         return True
 
-    def _state(self, name: str, hand: str, getter: object) -> Any:
+    def _state(self, name: str, hand: str, getter: Callable[..., Any]) -> Any:
         assert self._session is not None
         info = xr.ActionStateGetInfo(
             action=self._actions[name], subaction_path=self._hand_paths[hand]
         )
-        return getter(self._session, info)  # type: ignore[operator]
+        return getter(self._session, info)  # an xr.get_action_state_* (pyopenxr: untyped)
 
     def _locate(
         self, space: xr.Space, xr_time: int
@@ -437,30 +436,30 @@ class OpenXRInput:
         return openxr_pose_to_world(position, orientation, self.placement)
 
     def _controller_sample(
-        self, hand: str, xr_time: int, seconds: float, focused: bool
+        self, hand: Hand, xr_time: int, seconds: float, focused: bool
     ) -> ControllerSample:
         trigger = squeeze = 0.0
         stick = (0.0, 0.0)
         buttons: set[str] = set()
         active = False
         if focused:
-            active = bool(self._state("aim_pose", hand, xr.get_action_state_pose).is_active)  # type: ignore[attr-defined]
+            active = bool(self._state("aim_pose", hand, xr.get_action_state_pose).is_active)
             trigger = _clamp(
                 float(self._state("trigger", hand, xr.get_action_state_float).current_state),
                 0.0,
                 1.0,
-            )  # type: ignore[attr-defined]
+            )
             squeeze = _clamp(
                 float(self._state("squeeze", hand, xr.get_action_state_float).current_state),
                 0.0,
                 1.0,
-            )  # type: ignore[attr-defined]
-            vec = self._state("thumbstick", hand, xr.get_action_state_vector2f).current_state  # type: ignore[attr-defined]
+            )
+            vec = self._state("thumbstick", hand, xr.get_action_state_vector2f).current_state
             stick = (_clamp(float(vec.x), -1.0, 1.0), _clamp(float(vec.y), -1.0, 1.0))
             for spec in ACTIONS:
                 if spec.button is not None and spec.kind == xr.ActionType.BOOLEAN_INPUT:
                     state = self._state(spec.name, hand, xr.get_action_state_boolean)
-                    if state.is_active and state.current_state:  # type: ignore[attr-defined]
+                    if state.is_active and state.current_state:
                         buttons.add(spec.button)
         position, orientation, valid = self._locate(self._aim[hand], xr_time)
         pose = self._world_pose(position, orientation) if valid else None
@@ -471,7 +470,7 @@ class OpenXRInput:
         fallback = self._last_pose.get(hand, Pose(position=self.placement.translation))
         return ControllerSample(
             time=seconds,
-            hand=hand,  # type: ignore[arg-type]
+            hand=hand,
             pose=pose if pose is not None else fallback,
             trigger=trigger,
             squeeze=squeeze,
@@ -543,14 +542,15 @@ class OpenXRInput:
             ctypes.cast(ctypes.byref(vibration), ctypes.POINTER(xr.HapticBaseHeader)),
         )
         code = xr.Result(result)
+        name: str = code.name  # pyopenxr is untyped: an enum member's name
         if code == xr.Result.SESSION_NOT_FOCUSED:  # a success: the runtime drops the pulse
-            return code.name
+            return name
         exc = xr.exception.check_result(code)
         if exc.is_exception():
             if isinstance(exc, _LOST_ERRORS):
                 raise RuntimeLost(f"the OpenXR runtime went away: {describe(exc)}") from exc
             raise VRError(f"xrApplyHapticFeedback failed: {describe(exc)}")
-        return code.name
+        return name
 
     def haptic_sources(self) -> list[str]:
         """The input sources the runtime bound the haptic action to (its own report, from
