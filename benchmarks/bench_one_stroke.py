@@ -1,7 +1,7 @@
 """Scene-level benchmark of one-stroke edits: does the character take the pose the person meant?
 
     python3 benchmarks/bench_one_stroke.py [--trials 30] [--seed 0] [--out out/bench_one_stroke]
-        [--scenes stance,raise,strike,humanoid]
+        [--scenes stance,raise,strike,humanoid] [--against ../main]
 
 For each scene (the axe chopper at its stance, raise and strike keyframes; the gymnasium
 humanoid loaded with `load_mjcf`) and each move band (4-10 cm, 10-25 cm), `--trials` trials
@@ -24,6 +24,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import pickle
+import subprocess
 import sys
 import time
 import zlib
@@ -46,6 +48,7 @@ from squidgets3d import Session, SquidgetCurve, visible_curves
 from squidgets3d.engine import ConstrainedEditor, default_eye
 from squidgets3d.engine._one_stroke import SYNTHESIS_CANDIDATES, TRIAL_ITERS
 from squidgets3d.matching import warm_up
+from squidgets3d.midair_strokes import MIDAIR_STROKES_ENV, midair_strokes_dir
 
 METHODS = ("session", "nearest", "oracle")
 
@@ -77,11 +80,16 @@ def _session(scene: scenes.Scene, trial: EditTrial, **kw) -> Session:
 SETTINGS = {"candidates": SYNTHESIS_CANDIDATES, "trial_iters": TRIAL_ITERS}
 
 
-def run_scene(name: str, trials_per_band: int, seed: int, noise) -> list[dict]:
+def run_scene(
+    name: str, trials_per_band: int, seed: int, noise, peer: Peer | None = None
+) -> tuple[list[dict], list[dict]]:
+    """Rows of this code and, with a `peer`, of the peer's code on the very same trials
+    (each trial made here and handed over; the two take turns going first)."""
     scene, q0 = load(name)
     base_eye = default_eye(scene)
     centre = scene.data.subtree_com[scene.character_bodies()[0]].copy()
-    rows = []
+    rows: list[dict] = []
+    peer_rows: list[dict] = []
     for b, band in enumerate(SIZE_BANDS):
         made = 0
         k = 0
@@ -93,31 +101,89 @@ def run_scene(name: str, trials_per_band: int, seed: int, noise) -> list[dict]:
             scene.data.qpos[:] = q0
             scene.forward()
             curves = visible_curves(scene, eye)
-            by_name = {c.name: c for c in curves}
             trial = make_trial(scene, name, q0, curves, eye, band, noise, trial_seed)
             if trial is None:
                 continue
             made += 1
-            intended = by_name[trial.intended]
-            near = curves[
-                nearest(
-                    trial.stroke,
-                    [c.world_points(scene.data) for c in curves],
-                    [c.closed for c in curves],
-                )[0]
-            ]
-            makers = {
-                "session": _session,
-                "nearest": lambda s, t, c=near: _session(s, t, curves=[c]),
-                "oracle": lambda s, t, c=intended: _session(s, t, curves=[c]),
-            }
-            outcomes = {
-                m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS
-            }
-            rows.append(
-                {**_row(trial, outcomes), "exact.fit": exact_target_fit(scene, trial, intended)}
-            )
-    return rows
+            if peer is not None and made % 2 == 0:
+                peer_rows.append(peer.evaluate(name, trial))
+            rows.append(evaluate(scene, q0, trial))
+            if peer is not None and made % 2 == 1:
+                peer_rows.append(peer.evaluate(name, trial))
+    return rows, peer_rows
+
+
+def evaluate(scene: scenes.Scene, q0: np.ndarray, trial: EditTrial) -> dict:
+    """One trial through the three methods (the scene is left at `q0`)."""
+    scene.data.qpos[:] = q0
+    scene.forward()
+    curves = visible_curves(scene, trial.eye)
+    by_name = {c.name: c for c in curves}
+    intended = by_name[trial.intended]
+    near = curves[
+        nearest(
+            trial.stroke,
+            [c.world_points(scene.data) for c in curves],
+            [c.closed for c in curves],
+        )[0]
+    ]
+    makers = {
+        "session": _session,
+        "nearest": lambda s, t, c=near: _session(s, t, curves=[c]),
+        "oracle": lambda s, t, c=intended: _session(s, t, curves=[c]),
+    }
+    outcomes = {m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS}
+    row = {**_row(trial, outcomes), "exact.fit": exact_target_fit(scene, trial, intended)}
+    scene.data.qpos[:] = q0
+    scene.forward()
+    return row
+
+
+class Peer:
+    """This benchmark in a child process running another checkout's code (`--against`):
+    PYTHONPATH=<dir>, the same interpreter, the same benchmark helpers. Trials go over
+    pickled; rows come back."""
+
+    def __init__(self, root: Path) -> None:
+        env = dict(os.environ, PYTHONPATH=str(root))
+        env.setdefault(MIDAIR_STROKES_ENV, str(midair_strokes_dir()))
+        argv = [sys.executable, str(Path(__file__).resolve()), "--worker"]
+        argv += ["--candidates", str(SETTINGS["candidates"])]
+        argv += ["--trial-iters", str(SETTINGS["trial_iters"])]
+        self.proc = subprocess.Popen(argv, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        self.root = root
+
+    def evaluate(self, name: str, trial: EditTrial) -> dict:
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        pickle.dump((name, trial), self.proc.stdin)
+        self.proc.stdin.flush()
+        row: dict = pickle.load(self.proc.stdout)
+        return row
+
+    def close(self) -> None:
+        assert self.proc.stdin is not None
+        self.proc.stdin.close()
+        self.proc.wait(timeout=60)
+
+
+def worker() -> int:
+    """--worker: evaluate pickled (scene name, trial) requests from stdin until it closes."""
+    out = sys.stdout.buffer
+    sys.stdout = sys.stderr  # the pipe carries pickles only
+    import squidgets3d
+
+    print(f"peer: squidgets3d from {Path(squidgets3d.__file__).parent}", file=sys.stderr)
+    warm_up()
+    loaded: dict[str, tuple[scenes.Scene, np.ndarray]] = {}
+    while True:
+        try:
+            name, trial = pickle.load(sys.stdin.buffer)
+        except EOFError:
+            return 0
+        if name not in loaded:
+            loaded[name] = load(name)
+        pickle.dump(evaluate(*loaded[name], trial), out)
+        out.flush()
 
 
 def _curve_of(session: Session, name: str) -> SquidgetCurve | None:
@@ -161,6 +227,7 @@ def _row(trial: EditTrial, outcomes: dict[str, Outcome]) -> dict:
                 "violation_rad",
                 "seconds",
                 "score",
+                "hypothesis",
             )
         },
     }
@@ -207,6 +274,22 @@ def latency(rows: list[dict], method: str) -> str:
     return f"{method}: p50 {p50:.1f} ms, p95 {p95:.1f} ms, p99 {p99:.1f} ms ({t.size} edits)"
 
 
+def picks_compared(rows: list[dict], peer_rows: list[dict]) -> list[str]:
+    """Per method, the trials where this code and the peer picked another curve or
+    hypothesis (the same trials, in the same order)."""
+    lines = []
+    for m in METHODS:
+        differ = [
+            f"{r['scene']} {r['band']} seed {r['seed']}: {p[f'{m}.picked']}/"
+            f"{p[f'{m}.hypothesis']} -> {r[f'{m}.picked']}/{r[f'{m}.hypothesis']}"
+            for r, p in zip(rows, peer_rows, strict=True)
+            if (r[f"{m}.picked"], r[f"{m}.hypothesis"]) != (p[f"{m}.picked"], p[f"{m}.hypothesis"])
+        ]
+        lines.append(f"{m}: same pick and hypothesis in {len(rows) - len(differ)}/{len(rows)}")
+        lines += [f"  differs: {d}" for d in differ]
+    return lines
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trials", type=int, default=30, help="trials per scene and move band")
@@ -215,20 +298,34 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=Path("out/bench_one_stroke"))
     ap.add_argument("--candidates", type=int, default=SYNTHESIS_CANDIDATES)
     ap.add_argument("--trial-iters", type=int, default=TRIAL_ITERS)
+    ap.add_argument(
+        "--against",
+        type=Path,
+        default=None,
+        help="another checkout (e.g. main): its code runs the same trials, interleaved",
+    )
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     SETTINGS.update(candidates=args.candidates, trial_iters=args.trial_iters)
+    if args.worker:
+        return worker()
     warm_up()
     noise = calibrate()
     print(f"noise (CHI 2017 mid-air strokes): {noise.describe()}")
+    peer = Peer(args.against) if args.against is not None else None
     rows: list[dict] = []
+    peer_rows: list[dict] = []
     started = time.perf_counter()
     for name in args.scenes.split(","):
-        scene_rows = run_scene(name, args.trials, args.seed, noise)
+        scene_rows, scene_peer = run_scene(name, args.trials, args.seed, noise, peer)
         rows.extend(scene_rows)
+        peer_rows.extend(scene_peer)
         for band in SIZE_BANDS:
             print()
             print(table([r for r in scene_rows if r["band"] == band], f"{name}, {band}"))
         sys.stdout.flush()
+    if peer is not None:
+        peer.close()
     report = [
         "# One-stroke edits on real characters",
         "",
@@ -254,6 +351,12 @@ def main() -> int:
         "",
     ]
     report += [f"- {latency(rows, m)}" for m in METHODS]
+    if peer is not None:
+        report += ["", f"## Peer: {args.against} on the same trials, interleaved", ""]
+        report += [table(peer_rows, f"peer ({args.against}), all scenes and bands pooled"), ""]
+        report += [exact_target(peer_rows), ""]
+        report += [f"- peer {latency(peer_rows, m)}" for m in METHODS]
+        report += ["", *picks_compared(rows, peer_rows)]
     text = "\n".join(report) + "\n"
     for rows_of, title in (
         (whole, "strokes over the whole curve"),
@@ -265,10 +368,19 @@ def main() -> int:
     print(exact_target(rows))
     for m in METHODS:
         print(latency(rows, m))
+    if peer is not None:
+        print()
+        print(table(peer_rows, f"peer ({args.against}), all scenes and bands pooled"))
+        print(f"peer {exact_target(peer_rows)}")
+        for m in METHODS:
+            print(f"peer {latency(peer_rows, m)}")
+        print("\n".join(picks_compared(rows, peer_rows)))
     print(f"{len(rows)} trials in {time.perf_counter() - started:.0f} s")
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "report.md").write_text(text)
     (args.out / "report.json").write_text(json.dumps(rows, indent=1, default=str))
+    if peer is not None:
+        (args.out / "peer.json").write_text(json.dumps(peer_rows, indent=1, default=str))
     return 0
 
 

@@ -34,6 +34,7 @@ class Outcome:
     violation_rad: float  # [rad] worst of joint limits (declared or not) and rotation locks
     seconds: float  # stroke end to edit record (matching + solve)
     score: float  # [m] the picked edit's solved curve to the stroke (SelectionReport.score)
+    hypothesis: str = ""  # the picked edit's correspondence hypothesis (SelectionReport)
 
     @property
     def success(self) -> bool:
@@ -126,4 +127,7 @@ def run_session(
         score=record.selection.score
         if record is not None and record.selection is not None
         else math.nan,
+        hypothesis=record.selection.hypothesis
+        if record is not None and record.selection is not None
+        else "",
     )
