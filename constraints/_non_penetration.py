@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from constraints._base import InequalityConstraint
+from constraints._kernels import near_pairs
 from constraints._rows import Constraint
 from constraints._workspace import Workspace
 from constraints.errors import ConstraintValueError
@@ -63,24 +64,30 @@ class NonPenetration(InequalityConstraint):
         self.pairs = tuple((g, o) for g in self.geoms for o in self.obstacles)
         self._plane = {o: int(model.geom_type[o]) == _PLANE for o in self.obstacles}
         self._rbound = model.geom_rbound.copy()
+        # the pairs as arrays, for the near test of all of them in one kernel
+        self._pair_geoms = np.array([g for g, _ in self.pairs], dtype=np.int64)
+        self._pair_obstacles = np.array([o for _, o in self.pairs], dtype=np.int64)
+        self._pair_plane = np.array([self._plane[o] for _, o in self.pairs], dtype=np.bool_)
+        self._pair_near = np.zeros(len(self.pairs), dtype=np.bool_)
         self._fromto = np.zeros(6)
         self._jac = np.zeros((3, int(model.nv)))
-
-    def _near(self, ws: Workspace, g: int, o: int) -> bool:
-        d = ws.data
-        if self._plane[o]:
-            normal = d.geom_xmat[o].reshape(3, 3)[:, 2]
-            height = float((d.geom_xpos[g] - d.geom_xpos[o]) @ normal)
-            return height - self._rbound[g] < self.activation
-        gap = np.linalg.norm(d.geom_xpos[g] - d.geom_xpos[o]) - self._rbound[g] - self._rbound[o]
-        return bool(gap < self.activation)
 
     def _measure(self, ws: Workspace, with_jacobian: bool) -> tuple[np.ndarray, np.ndarray]:
         m, d = ws.model, ws.data
         dists, rows = [], []
-        for g, o in self.pairs:
-            if not self._near(ws, g, o):
-                continue
+        near = self._pair_near
+        near_pairs(
+            d.geom_xpos,
+            d.geom_xmat,
+            self._pair_geoms,
+            self._pair_obstacles,
+            self._pair_plane,
+            self._rbound,
+            self.activation,
+            near,
+        )
+        for p in np.flatnonzero(near).tolist():
+            g, o = self.pairs[p]
             dist = mujoco.mj_geomDistance(m, d, g, o, self.activation, self._fromto)
             if dist >= self.activation:
                 continue

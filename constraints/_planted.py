@@ -16,7 +16,8 @@ import mujoco
 import numpy as np
 
 from constraints._base import EqualityConstraint
-from constraints._so3 import left_jacobian_inverse, rotation_log
+from constraints._kernels import planted_residuals
+from constraints._rows import EqualityRows
 from constraints._workspace import Workspace
 from constraints.errors import ConstraintValueError
 
@@ -121,24 +122,29 @@ class PlantedContact(EqualityConstraint):
         pts = [p for p in self.ref_points if p.shape[0]]
         return np.concatenate(pts) if pts else np.zeros((0, 3))
 
-    def compute_error(self, ws: Workspace) -> np.ndarray:
+    def _residual(self, ws: Workspace) -> tuple[np.ndarray, np.ndarray]:
+        """Residual (6b,) and each body's inverse left Jacobian (b, 3, 3), in one kernel."""
         d = ws.data
-        rows = []
-        for i, b in enumerate(self.body_ids):
-            rows.append(d.xpos[b] - self.ref_pos[i])
-            rows.append(rotation_log(d.xmat[b].reshape(3, 3) @ self.ref_rot[i].T))
-        return np.concatenate(rows)
+        n = self.body_ids.shape[0]
+        residual, jinv = np.empty(6 * n), np.empty((n, 3, 3))
+        planted_residuals(d.xpos, d.xmat, self.body_ids, self.ref_pos, self.ref_rot, residual, jinv)
+        return residual, jinv
+
+    def compute_error(self, ws: Workspace) -> np.ndarray:
+        return self._residual(ws)[0]
 
     def compute_jacobian(self, ws: Workspace) -> np.ndarray:
+        return self.compute_equality(ws).jacobian
+
+    def compute_equality(self, ws: Workspace) -> EqualityRows:
         m, d = ws.model, ws.data
-        jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-        rows = []
-        for i, b in enumerate(self.body_ids):
-            mujoco.mj_jacBody(m, d, jacp, jacr, int(b))
-            phi = rotation_log(d.xmat[b].reshape(3, 3) @ self.ref_rot[i].T)
-            rows.append(jacp.copy())
-            rows.append(left_jacobian_inverse(phi) @ jacr)
-        return np.concatenate(rows) if rows else np.zeros((0, m.nv))
+        residual, jinv = self._residual(ws)
+        rows = np.empty((residual.shape[0], m.nv))
+        jacr = np.empty((3, m.nv))
+        for i, b in enumerate(self.body_ids.tolist()):
+            mujoco.mj_jacBody(m, d, rows[6 * i : 6 * i + 3], jacr, b)
+            np.matmul(jinv[i], jacr, out=rows[6 * i + 3 : 6 * i + 6])
+        return EqualityRows(residual, rows)
 
     def slips(self, data: mujoco.MjData) -> dict[str, float]:
         """Largest displacement [m] of each body's contact points from the reference."""

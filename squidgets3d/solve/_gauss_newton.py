@@ -30,6 +30,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from constraints import EqualityConstraint, InequalityConstraint, JointLimits, Workspace
+from squidgets3d.solve._kernels import curve_residuals
 from squidgets3d.solve._problem import CurveFitProblem
 from squidgets3d.solve._qp import QPStatus, solve_step
 from squidgets3d.solve._result import FitError, IterationRecord, SolveResult, SolveStatus
@@ -73,10 +74,11 @@ class _Point:
     limit_violation: float  # largest joint-limit violation [rad or m]
     penalty: float  # constraint part of the merit
     merit: float
+    hint: _ReduceHint | None = None  # the linearizer's: how its last reduction went
 
     @functools.cached_property
     def _reduced(self) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
-        return _reduce(self.rows, self.r)  # only when a step or the residual needs it
+        return _reduce(self.rows, self.r, self.hint)  # only when a step or the residual needs it
 
     @property
     def a(self) -> np.ndarray:
@@ -114,13 +116,26 @@ class _Point:
         return lower, upper, self.g, self.h
 
 
-def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+@dataclass
+class _ReduceHint:
+    """Whether a linearizer's last reduction dropped a direction: its next pose (nearby,
+    the same rows) most likely does too, so the Cholesky test is skipped for it."""
+
+    deficient: bool = False
+
+
+def _reduce(
+    a: np.ndarray, r: np.ndarray, hint: _ReduceHint | None = None
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
     """Independent rows for `r + a dq = 0`: (a' (k, n) orthonormal, b' (k,), correctable,
     the reducer T (k, m) with a' = T a and b' = -T r).
 
     Directions the free dofs barely move (singular values below RANK_RTOL of the largest)
     are dropped: two grips on a rigid handle held by arms that may not move give nearly
     dependent rows, and forcing their tiny inconsistent residual would demand huge steps.
+    With a `hint` that the last reduction dropped one, the eigendecomposition comes first:
+    the two ways agree (up to rounding) whenever the Cholesky test passes, since it passes
+    only far below the condition at which a direction is dropped.
     """
     n = a.shape[1]
     if a.shape[0] == 0:
@@ -128,16 +143,19 @@ def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
     gram = a @ a.T
     # Well conditioned (the usual case): a a' = L L', rows L^-1 a, all of them kept. The
     # LAPACK calls are a few microseconds; numpy's eigh costs several times that.
-    chol, info = lapack.dpotrf(gram, lower=1, clean=1)
-    if info == 0:
-        rcond, info = lapack.dpocon(chol, float(np.abs(gram).sum(axis=0).max()), uplo="L")
-        if info == 0 and rcond >= CHOLESKY_RCOND:
-            reducer, info = lapack.dtrtri(chol, lower=1)
-            if info == 0:
-                return reducer @ a, -(reducer @ r), float(np.max(np.abs(r))), reducer
+    if hint is None or not hint.deficient:
+        chol, info = lapack.dpotrf(gram, lower=1, clean=1)
+        if info == 0:
+            rcond, info = lapack.dpocon(chol, float(np.abs(gram).sum(axis=0).max()), uplo="L")
+            if info == 0 and rcond >= CHOLESKY_RCOND:
+                reducer, info = lapack.dtrtri(chol, lower=1)
+                if info == 0:
+                    return reducer @ a, -(reducer @ r), float(np.max(np.abs(r))), reducer
     # a a' = U S^2 U' (eigh of the small Gram matrix is much cheaper than an SVD of a)
     s2, u = np.linalg.eigh(gram)
     keep = s2 > max(RANK_RTOL**2 * float(s2[-1]), 1e-24)
+    if hint is not None:
+        hint.deficient = not bool(keep.all())
     uk = u[:, keep]
     reducer = uk.T / np.sqrt(s2[keep])[:, None]
     ur = uk.T @ r
@@ -185,6 +203,7 @@ class Linearizer:
         self.bodies = curve.bodies[problem.point_index]
         self.local = curve.local_points[problem.point_index]
         self.sqrt_w = np.sqrt(problem.weights)
+        self._body_list = [int(b) for b in self.bodies]
         self.equalities = [c for c in problem.active if isinstance(c, EqualityConstraint)]
         active_limits = [c for c in problem.active if isinstance(c, JointLimits)]
         self.inequalities = [
@@ -203,30 +222,39 @@ class Linearizer:
         self.predicted = 0.0  # the last step's model decrease
         self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
+        self.hint = _ReduceHint()
+        # the equality rows `residuals` took at a pose, for `at` at the same pose
+        self._rows_at: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def at(self, q: np.ndarray, radius_max: float = MAX_RADIUS, *, updated: bool = False) -> _Point:
         """Everything at pose q (nq,); `updated`: the workspace is already at q."""
         ws, dofs, p = self.ws, self.dofs, self.p
+        cached = self._rows_at
+        self._rows_at = None
         if not updated:
             ws.update(q)
         d = ws.data
-        rot = d.xmat[self.bodies].reshape(-1, 3, 3)
-        world = d.xpos[self.bodies] + np.einsum("kij,kj->ki", rot, self.local)
-        diff = world - p.targets
-        distances = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        k = self.bodies.shape[0]
+        world, e, distances = np.empty((k, 3)), np.empty(3 * k), np.empty(k)
+        curve_residuals(
+            d.xpos, d.xmat, self.bodies, self.local, p.targets, self.sqrt_w, world, e, distances
+        )
         jac = self._jac
-        for i, body in enumerate(self.bodies.tolist()):
+        for i, body in enumerate(self._body_list):
             mujoco.mj_jac(ws.model, d, jac[3 * i : 3 * i + 3], None, world[i], body)
         jf = jac[:, dofs] * self._row_weight
-        e = (self.sqrt_w[:, None] * diff).reshape(-1)
         pull = ws.difference(p.reference, q)[dofs]
-        a_rows, r_rows, g_rows, h_rows = [], [], [], []
-        for c in self.equalities:
-            rows = c.compute_equality(ws)
-            a_rows.append(rows.jacobian[:, dofs])
-            r_rows.append(rows.residual)
-        r = _stack(r_rows, 0)
-        a = _stack(a_rows, dofs.size)
+        g_rows, h_rows = [], []
+        if updated and cached is not None and np.array_equal(cached[0], q):
+            r, a = cached[1], cached[2]  # `residuals` just took them at this pose
+        else:
+            a_rows, r_rows = [], []
+            for c in self.equalities:
+                rows = c.compute_equality(ws)
+                a_rows.append(rows.jacobian[:, dofs])
+                r_rows.append(rows.residual)
+            r = _stack(r_rows, 0)
+            a = _stack(a_rows, dofs.size)
         penalty = float(np.maximum(np.abs(r) - CORRECTION_TOL, 0.0).sum()) if r.size else 0.0
         lower = self._unbounded[0].copy()
         upper = self._unbounded[1].copy()
@@ -269,6 +297,7 @@ class Linearizer:
             limit_violation,
             penalty,
             merit,
+            self.hint,
         )
 
     def residuals(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -285,8 +314,9 @@ class Linearizer:
                 worst = max(worst, -float(margin.min()))
         if not rows:
             return np.zeros(0), np.zeros((0, dofs.size)), worst
-        r = np.concatenate([x.residual for x in rows])
-        a = np.concatenate([x.jacobian for x in rows])[:, dofs]
+        r = _stack([x.residual for x in rows], 0)
+        a = _stack([x.jacobian[:, dofs] for x in rows], dofs.size)
+        self._rows_at = (q.copy(), r, a)
         return r, a, worst
 
     def retarget(self, pt: _Point) -> _Point:
