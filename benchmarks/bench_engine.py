@@ -31,12 +31,20 @@ Peers, in the same run on the same inputs:
 * matching alone: `match_curves` of the completed stroke (128 points, best `ALTERNATE_POOL`),
   as the edit runs it.
 
-    python benchmarks/bench_engine.py [--repeat 3] [--recording NAME ...] [--all]
+    python benchmarks/bench_engine.py [--repeat 3] [--recording NAME ...] [--all] [--against DIR]
+
+`--against DIR` replays the same recordings with another checkout's code (e.g. `../main`)
+in a child process (PYTHONPATH=DIR), the two taking turns replay by replay, and prints
+its rows under ours.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import pickle
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -164,34 +172,49 @@ def row(label: str, values: list[float]) -> str:
     return f"{label:<44} {p50:8.3f} {p95:8.3f} {p99:8.3f} {len(values):>6}"
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="replays of each recording")
-    parser.add_argument(
-        "--recording",
-        nargs="*",
-        default=["demo_chop", "select_drag_line_of_action"],
-        help="bundled recording names",
-    )
-    parser.add_argument("--all", action="store_true", help="every bundled recording")
-    args = parser.parse_args()
-    names = sorted(p.stem for p in RECORDINGS.glob("*.jsonl")) if args.all else list(args.recording)
-    recs = [read_recording(RECORDINGS / f"{n}.jsonl") for n in names]
-    events = sum(len(r.events) for r in recs)
-    print(f"recordings: {', '.join(names)} ({events} events), {args.repeat} replays each")
-    total: dict[str, dict[str, list[float]]] = {}
-    for label, editor in (
-        ("constrained", ConstrainedEditor()),
-        ("unconstrained", ConstrainedEditor(constraints="none")),
-    ):
-        acc: dict[str, list[float]] = {}
-        for _ in range(args.repeat):
-            for rec in recs:
-                for k, v in run(rec, editor).items():
-                    acc.setdefault(k, []).extend(v)
-        total[label] = acc
+EDITORS = {
+    "constrained": lambda: ConstrainedEditor(),
+    "unconstrained": lambda: ConstrainedEditor(constraints="none"),
+}
+
+
+class Peer:
+    """`run` in a child process on another checkout's code; requests and results pickled."""
+
+    def __init__(self, root: Path) -> None:
+        env = dict(os.environ, PYTHONPATH=str(root))
+        argv = [sys.executable, str(Path(__file__).resolve()), "--worker"]
+        self.proc = subprocess.Popen(argv, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+
+    def run(self, name: str, label: str) -> dict[str, list[float]]:
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        pickle.dump((name, label), self.proc.stdin)
+        self.proc.stdin.flush()
+        out: dict[str, list[float]] = pickle.load(self.proc.stdout)
+        return out
+
+    def close(self) -> None:
+        assert self.proc.stdin is not None
+        self.proc.stdin.close()
+        self.proc.wait(timeout=60)
+
+
+def worker() -> None:
+    """--worker: replay pickled (recording name, editor label) requests until stdin closes."""
+    out = sys.stdout.buffer
+    sys.stdout = sys.stderr  # the pipe carries pickles only
+    while True:
+        try:
+            name, label = pickle.load(sys.stdin.buffer)
+        except EOFError:
+            return
+        pickle.dump(run(read_recording(RECORDINGS / f"{name}.jsonl"), EDITORS[label]()), out)
+        out.flush()
+
+
+def report(total: dict[str, dict[str, list[float]]], who: str = "") -> None:
     c, u = total["constrained"], total["unconstrained"]
-    print(f"{'engine latency per feed() [ms]':<44} {'p50':>8} {'p95':>8} {'p99':>8} {'n':>6}")
+    print(f"{who + 'engine latency per feed() [ms]':<44} {'p50':>8} {'p95':>8} {'p99':>8} {'n':>6}")
     print(row("drawing sample (all)", c["sample"]))
     print(row("drawing sample with live best match", c["live"]))
     print(row("  peer: live match_curves alone", c["live_match_alone"]))
@@ -207,6 +230,52 @@ def main() -> None:
     print(row("  peer: match_curves of the stroke alone", c["edit_match_alone"]))
     print(row("  its solve alone, constrained", c["solve_constrained"]))
     print(row("  peer: its solve alone, unconstrained", c["solve_unconstrained"]))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="replays of each recording")
+    parser.add_argument(
+        "--recording",
+        nargs="*",
+        default=["demo_chop", "select_drag_line_of_action"],
+        help="bundled recording names",
+    )
+    parser.add_argument("--all", action="store_true", help="every bundled recording")
+    parser.add_argument("--against", type=Path, default=None, help="another checkout's code")
+    parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.worker:
+        worker()
+        return
+    names = sorted(p.stem for p in RECORDINGS.glob("*.jsonl")) if args.all else list(args.recording)
+    recs = {n: read_recording(RECORDINGS / f"{n}.jsonl") for n in names}
+    events = sum(len(r.events) for r in recs.values())
+    print(f"recordings: {', '.join(names)} ({events} events), {args.repeat} replays each")
+    peer = Peer(args.against) if args.against is not None else None
+    ours: dict[str, dict[str, list[float]]] = {label: {} for label in EDITORS}
+    theirs: dict[str, dict[str, list[float]]] = {label: {} for label in EDITORS}
+    turn = 0
+    for _ in range(args.repeat):
+        for name, rec in recs.items():
+            for label, make in EDITORS.items():
+                sides = ["ours", "peer"] if peer is not None else ["ours"]
+                if turn % 2:
+                    sides.reverse()
+                turn += 1
+                for side in sides:
+                    if side == "ours":
+                        got, acc = run(rec, make()), ours[label]
+                    else:
+                        assert peer is not None
+                        got, acc = peer.run(name, label), theirs[label]
+                    for k, v in got.items():
+                        acc.setdefault(k, []).extend(v)
+    report(ours)
+    if peer is not None:
+        peer.close()
+        print()
+        report(theirs, f"peer {args.against}: ")
 
 
 if __name__ == "__main__":

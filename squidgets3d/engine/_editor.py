@@ -12,10 +12,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
+import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from constraints import ConstraintSet
+from constraints import BoundConstraints, ConstraintSet
 from scenes import Scene
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.errors import InputError
@@ -154,6 +155,9 @@ class ConstrainedEditor:
         self.tol = float(tol)
         self.drag_iters = int(drag_iters)
         self.solver = "constrained" if constraints == "default" else "unconstrained"
+        # the constraints last bound for `edit`: a one-stroke search solves a dozen trial
+        # edits from the same pose with the same constraints (binding took ~1 ms each)
+        self._bound: tuple[mujoco.MjModel, bytes, frozenset[str], BoundConstraints] | None = None
 
     def constraint_set(self, scene: Scene, disabled: frozenset[str]) -> ConstraintSet | None:
         """The scene's default constraints, every one on except `disabled` (None when "none").
@@ -169,6 +173,31 @@ class ConstrainedEditor:
             else:
                 cs.enable(name)
         return cs
+
+    def bound_constraints(
+        self, scene: Scene, qpos: np.ndarray, disabled: frozenset[str]
+    ) -> BoundConstraints | None:
+        """`constraint_set` bound at `qpos` (nq,) with its quaternions normalised, as
+        `solve_curve_fit` binds them; the last binding is reused for the same scene model,
+        pose and switches, with its workspace brought back to that pose."""
+        if self.constraints == "none":
+            return None
+        q = np.array(qpos, dtype=float)
+        if q.shape != (scene.model.nq,):  # the messages `solve_curve_fit` gives
+            raise InputError(f"q0: expected shape ({scene.model.nq},), got {q.shape}")
+        if not np.all(np.isfinite(q)):
+            raise InputError("q0: must be finite")
+        mujoco.mj_normalizeQuat(scene.model, q)
+        key = q.tobytes()
+        last = self._bound
+        if last is not None and last[0] is scene.model and last[1] == key and last[2] == disabled:
+            last[3].update(q)  # where binding leaves the workspace
+            return last[3]
+        cs = self.constraint_set(scene, disabled)
+        assert cs is not None
+        bound = cs.build(scene, q)
+        self._bound = (scene.model, key, disabled, bound)
+        return bound
 
     def edit(
         self,
@@ -189,7 +218,7 @@ class ConstrainedEditor:
             curve,
             targets,
             points=np.asarray(points, dtype=int),
-            constraints=self.constraint_set(scene, disabled_constraints),
+            constraints=self.bound_constraints(scene, qpos, disabled_constraints),
             regularization=self.regularization,
             q0=qpos,
             max_iters=iters,
@@ -265,8 +294,6 @@ class ConstrainedEditor:
 
 def _world(scene: Scene, qpos: np.ndarray, curve: SquidgetCurve) -> np.ndarray:
     """(k, 3) [m] the curve's world points at pose `qpos` (the scene's pose is unchanged)."""
-    import mujoco
-
     data = mujoco.MjData(scene.model)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(scene.model, data)

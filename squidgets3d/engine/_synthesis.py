@@ -31,11 +31,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from squidgets3d.engine._synthesis_kernels import mean_distance_to_polyline
 from squidgets3d.engine._targets import arc_lengths, vertex_targets
 from squidgets3d.matching import CurveMatch
 from squidgets3d.polyline import (
     arc_length_params,
-    closest_points_on_polyline,
     points_at_arc_length,
     polyline_length,
     resample_by_count,
@@ -145,12 +145,16 @@ def synthesis_score(
     of the solved pose (a pose that breaks a constraint does not win on fit)."""
     poly = _closed_loop(solved) if closed else solved
     samples = resample_by_count(stroke, SCORE_SAMPLES) if stroke.shape[0] > 1 else stroke
-    explained = float(closest_points_on_polyline(poly, samples)[2].mean())
+    explained = mean_distance_to_polyline(_floats(poly), _floats(samples))
     if stroke.shape[0] > 1:
-        on_stroke = float(closest_points_on_polyline(stroke, solved[claimed])[2].mean())
+        on_stroke = mean_distance_to_polyline(_floats(stroke), _floats(solved[claimed]))
     else:
         on_stroke = float(np.linalg.norm(solved[claimed] - stroke[0], axis=1).min())
     return 0.5 * (explained + on_stroke) + max(float(violation), 0.0)
+
+
+def _floats(points: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(points, dtype=np.float64)
 
 
 def synthesis_rank(score: float, coverage: float) -> float:
