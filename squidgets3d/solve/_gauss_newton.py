@@ -45,6 +45,13 @@ INITIAL_RADIUS = 0.25  # [rad or m]
 MAX_RADIUS = 0.5
 PROJECTION_TOL = 1e-6  # equality rows after the final projection [m or rad]
 CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalised mid-solve
+# Inequality violations below this [m or rad] are neither corrected nor penalised mid-solve
+# (the final projection still takes them to 1e-9): a contact held on its clearance (the
+# axe resting on the log) is violated by 1e-9 to 1e-6 after every linearised step, because
+# mesh distances are not smooth; correcting and penalising those stalled drags (up to
+# three rejected steps a frame, each with two projection QPs). 1 um is a hundredth of the
+# clearance (non-penetration keeps 0.1 mm) and of every constraint's tolerance.
+INEQUALITY_SLACK = 1e-6
 PROJECTION_ITERS = 10
 CORRECTION_ITERS = 2
 RANK_RTOL = 1e-4
@@ -98,6 +105,16 @@ class _Point:
             return 0.0
         bound = float(np.sqrt(self.r @ self.r))
         return bound if bound <= TINY_RESIDUAL else self._reduced[2]
+
+    @property
+    def equality_bound(self) -> float:
+        """An upper bound of `equality_residual` without reducing the rows: the residuals'
+        2-norm (the correctable part is a projection of them)."""
+        return float(np.sqrt(self.r @ self.r)) if self.r.size else 0.0
+
+    def equalities_within(self, tol: float) -> bool:
+        """`equality_residual <= tol`, reducing the rows only when the bound cannot tell."""
+        return self.equality_bound <= tol or self.equality_residual <= tol
 
     @property
     def inequality_violation(self) -> float:
@@ -272,7 +289,7 @@ class Linearizer:
             qp_rows = ineq.compute_qp_inequalities(ws)
             g_rows.append(qp_rows.G[:, dofs])
             h_rows.append(qp_rows.h)
-            penalty += float(np.maximum(-qp_rows.h, 0.0).sum())
+            penalty += float(np.maximum(-qp_rows.h - INEQUALITY_SLACK, 0.0).sum())
         g = _stack(g_rows, dofs.size)
         h = _stack(h_rows, 0)
         # Rows the free dofs cannot change are dropped; so are inequalities out of reach.
@@ -388,7 +405,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
     for _ in range(CORRECTION_ITERS):
         r, a, worst = lin.residuals(q)
         updated = True
-        if worst > 1e-9:
+        if worst > INEQUALITY_SLACK:
             return _correct_qp(lin, lin.at(q, updated=True), radius)
         if r.size == 0 or float(np.max(np.abs(r))) <= PROJECTION_TOL:  # cheap: go all the way
             break
@@ -403,7 +420,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
         q = lin.integrate(q, dq)
         updated = False
     pt = lin.at(q, updated=updated)
-    if pt.inequality_violation > 1e-9 or pt.equality_residual > CORRECTION_TOL:
+    if pt.inequality_violation > INEQUALITY_SLACK or not pt.equalities_within(CORRECTION_TOL):
         pt = _correct_qp(lin, pt, radius)  # blocked by a limit, or an inequality violated
     return pt
 
@@ -411,7 +428,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
 def _correct_qp(lin: Linearizer, pt: _Point, radius: float) -> _Point:
     """Correction by projection QPs at the trial itself (inequalities violated)."""
     for _ in range(CORRECTION_ITERS):
-        if pt.equality_residual <= CORRECTION_TOL and pt.inequality_violation <= 1e-9:
+        if pt.equalities_within(CORRECTION_TOL) and pt.inequality_violation <= INEQUALITY_SLACK:
             break
         dq = lin.projection_step(pt, radius)
         if dq is None:
@@ -424,12 +441,12 @@ def _project(lin: Linearizer, pt: _Point) -> _Point:
     """Onto the constraints: minimum-norm steps `a' b'` on the equalities while no
     inequality is violated and they help, else projection QPs (which keep them)."""
     for _ in range(PROJECTION_ITERS):
-        if pt.equality_residual <= PROJECTION_TOL and pt.inequality_violation <= 1e-9:
+        if pt.equalities_within(PROJECTION_TOL) and pt.inequality_violation <= INEQUALITY_SLACK:
             break
-        if pt.inequality_violation <= 1e-9 and pt.a.shape[0]:
+        if pt.inequality_violation <= INEQUALITY_SLACK and pt.a.shape[0]:
             trial = lin.at(lin.integrate(pt.q, pt.a.T @ pt.b))
             if (
-                trial.inequality_violation <= 1e-9
+                trial.inequality_violation <= INEQUALITY_SLACK
                 and trial.equality_residual < pt.equality_residual
             ):
                 pt = trial
@@ -439,6 +456,14 @@ def _project(lin: Linearizer, pt: _Point) -> _Point:
             break
         pt = lin.at(lin.integrate(pt.q, dq))
     return pt
+
+
+def _reported_residual(pt: _Point) -> float:
+    """The trace's equality residual: exact when the rows were reduced at `pt` or the
+    bound exceeds CORRECTION_TOL, else the bound (no reduction just to report it)."""
+    if "_reduced" in pt.__dict__ or pt.equality_bound > CORRECTION_TOL:
+        return pt.equality_residual
+    return pt.equality_bound
 
 
 def _check(lin: Linearizer, pt: _Point) -> tuple[dict[str, float], bool]:
@@ -526,8 +551,8 @@ def iterate(
     while iterations < max_iters:
         if (
             float(pt.distances.max()) <= 0.1 * tol
-            and pt.equality_residual <= CORRECTION_TOL
-            and pt.inequality_violation <= 1e-9
+            and pt.equalities_within(CORRECTION_TOL)
+            and pt.inequality_violation <= INEQUALITY_SLACK
         ):
             status = "reached"
             break
@@ -547,7 +572,7 @@ def iterate(
                 fit_rms=FitError.of(new.distances).rms,
                 fit_max=float(new.distances.max()),
                 merit=new.merit,
-                equality_residual=new.equality_residual,
+                equality_residual=_reported_residual(new),
                 step=step,
                 trust_radius=radius,
                 accepted=accepted,

@@ -31,8 +31,10 @@ class IterationRecord:
     """One Gauss-Newton iteration: the pose it produced and how the step went.
 
     `fit_rms`/`fit_max` [m] after the step; `equality_residual` the largest equality row
-    [m or rad]; `step` the largest |dq| [rad or m]; `trust_radius` the box on |dq|;
-    `accepted` whether the step lowered the merit (rejected steps shrink the box).
+    the free dofs can correct [m or rad] (when below 1e-5 and not needed by the solve, its
+    upper bound, the residuals' 2-norm); `step` the largest |dq| [rad or m];
+    `trust_radius` the box on |dq|; `accepted` whether the step lowered the merit
+    (rejected steps shrink the box).
     """
 
     iteration: int
