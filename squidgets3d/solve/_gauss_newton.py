@@ -60,6 +60,10 @@ CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows
 STALL_RTOL = 1e-3  # a step changing the merit by less than this (relative) ends it
 MODEL_RTOL = 1e-4  # an interior step whose decrease the model predicted this well ends it
 MIN_STEP = 1e-5  # [rad or m] steps (or trust boxes) below this end the iterations
+# A projection step moving no joint value by more than this [rad or m] ends the projection:
+# at a contact the rows cannot push out (mj_geomDistance says 0 for the axe in the log at
+# the strike keyframe) each of its remaining iterations was the same non-step again.
+STUCK_STEP = 1e-12
 
 
 @dataclass
@@ -433,7 +437,10 @@ def _correct_qp(lin: Linearizer, pt: _Point, radius: float) -> _Point:
         dq = lin.projection_step(pt, radius)
         if dq is None:
             break
-        pt = lin.at(lin.integrate(pt.q, dq))
+        q = lin.integrate(pt.q, dq)
+        if float(np.max(np.abs(q - pt.q))) <= STUCK_STEP:
+            break  # the pose stays: so would the next step
+        pt = lin.at(q)
     return pt
 
 
@@ -454,7 +461,10 @@ def _project(lin: Linearizer, pt: _Point) -> _Point:
         dq = lin.projection_step(pt, MAX_RADIUS)
         if dq is None:
             break
-        pt = lin.at(lin.integrate(pt.q, dq))
+        q = lin.integrate(pt.q, dq)
+        if float(np.max(np.abs(q - pt.q))) <= STUCK_STEP:
+            break  # the pose stays (a contact the rows cannot push out): so would the rest
+        pt = lin.at(q)
     return pt
 
 
