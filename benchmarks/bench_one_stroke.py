@@ -78,6 +78,7 @@ def _session(scene: scenes.Scene, trial: EditTrial, **kw) -> Session:
 
 
 SETTINGS = {"candidates": SYNTHESIS_CANDIDATES, "trial_iters": TRIAL_ITERS}
+WARMED: list[str] = []  # the scene whose first trial was run once untimed
 
 
 def run_scene(
@@ -105,6 +106,11 @@ def run_scene(
             if trial is None:
                 continue
             made += 1
+            if not WARMED:  # the first edit compiles the kernels (numba): not timed, both sides
+                WARMED.append(name)
+                evaluate(scene, q0, trial)
+                if peer is not None:
+                    peer.evaluate(name, trial)
             if peer is not None and made % 2 == 0:
                 peer_rows.append(peer.evaluate(name, trial))
             rows.append(evaluate(scene, q0, trial))
