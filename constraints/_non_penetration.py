@@ -7,6 +7,7 @@ its Jacobian from the witness points (`mj_jac`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import mujoco
@@ -86,28 +87,29 @@ class NonPenetration(InequalityConstraint):
             self.activation,
             near,
         )
+        fromto, jac = self._fromto, self._jac
         for p in np.flatnonzero(near).tolist():
             g, o = self.pairs[p]
-            dist = mujoco.mj_geomDistance(m, d, g, o, self.activation, self._fromto)
+            dist = mujoco.mj_geomDistance(m, d, g, o, self.activation, fromto)
             if dist >= self.activation:
                 continue
             dists.append(dist)
             if not with_jacobian:
                 continue
-            p_g, p_o = self._fromto[:3].copy(), self._fromto[3:].copy()
+            p_g, p_o = fromto[:3].copy(), fromto[3:].copy()
             sep = p_o - p_g
-            length = float(np.linalg.norm(sep))
+            length = math.sqrt(float(sep @ sep))
             if length < 1e-9:  # touching: fall back to the centres' direction
                 sep = d.geom_xpos[o] - d.geom_xpos[g]
-                length = float(np.linalg.norm(sep))
+                length = math.sqrt(float(sep @ sep))
             normal = sep / length if dist >= 0.0 else -sep / length
-            mujoco.mj_jac(m, d, self._jac, None, p_o, int(m.geom_bodyid[o]))
-            jac_o = normal @ self._jac
-            mujoco.mj_jac(m, d, self._jac, None, p_g, int(m.geom_bodyid[g]))
-            rows.append(jac_o - normal @ self._jac)
+            mujoco.mj_jac(m, d, jac, None, p_o, int(m.geom_bodyid[o]))
+            row = normal @ jac
+            mujoco.mj_jac(m, d, jac, None, p_g, int(m.geom_bodyid[g]))
+            row -= normal @ jac
+            rows.append(row)
         nv = int(m.nv)
-        jac = np.array(rows) if rows else np.zeros((0, nv))
-        return np.array(dists, dtype=float), jac
+        return np.array(dists, dtype=float), np.array(rows) if rows else np.zeros((0, nv))
 
     def distances(self, ws: Workspace) -> np.ndarray:
         """Signed distances (n,) [m] of the pairs within `activation` (negative: inside)."""
