@@ -255,6 +255,11 @@ def main() -> None:
     peer = Peer(args.against) if args.against is not None else None
     ours: dict[str, dict[str, list[float]]] = {label: {} for label in EDITORS}
     theirs: dict[str, dict[str, list[float]]] = {label: {} for label in EDITORS}
+    # one untimed replay first on each side: numba compiles the kernels on first use
+    first = next(iter(recs))
+    run(recs[first], ConstrainedEditor())
+    if peer is not None:
+        peer.run(first, "constrained")
     turn = 0
     for _ in range(args.repeat):
         for name, rec in recs.items():
