@@ -1,7 +1,8 @@
 """The constrained curve-fit solve: move a squidget curve onto its targets, plausibly.
 
 `solve_curve_fit` (one edit), `DragSolver` (select-drag, warm-started every frame),
-`plausibility` (a report on a pose). See docs/solve.md.
+`plausibility` (a report on a pose), `warm_up` (compile the numba kernels ahead). See
+docs/solve.md.
 """
 
 from __future__ import annotations
@@ -23,3 +24,4 @@ from squidgets3d.solve._result import FitError as FitError
 from squidgets3d.solve._result import IterationRecord as IterationRecord
 from squidgets3d.solve._result import SolveResult as SolveResult
 from squidgets3d.solve._result import SolveStatus as SolveStatus
+from squidgets3d.solve._warm_up import warm_up as warm_up

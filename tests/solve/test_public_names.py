@@ -16,6 +16,7 @@ SOLVE_NAMES = (
     "build_curve_fit",
     "solve_curve_fit",
     "solve_problem",
+    "warm_up",
 )
 CONSTRAINT_NAMES = (
     "BoundConstraints",

@@ -29,3 +29,9 @@ def test_curve_residuals_match_the_numpy_definition() -> None:
     np.testing.assert_allclose(world, want, atol=1e-14)
     np.testing.assert_allclose(e, (sqrt_w[:, None] * (want - targets)).reshape(-1), atol=1e-14)
     np.testing.assert_allclose(distances, np.linalg.norm(want - targets, axis=1), atol=1e-14)
+
+
+def test_warm_up_runs_every_kernel() -> None:
+    from squidgets3d.solve import warm_up
+
+    assert warm_up() >= 0.0

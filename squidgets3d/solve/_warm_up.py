@@ -1,0 +1,34 @@
+"""Compile the solve's numba kernels before the first edit needs them.
+
+The kernels (`constraints/_kernels.py`, `squidgets3d/solve/_kernels.py`) compile on their
+first call: a few seconds with an empty cache, well under a second when numba's on-disk
+cache is warm. A live session calls :func:`warm_up` before its frame loop (next to the
+matcher's), so the first edit does not wait for the compiler.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from constraints._kernels import near_pairs, planted_residuals
+from squidgets3d.solve._kernels import curve_residuals
+
+
+def warm_up() -> float:
+    """Call every kernel once on tiny arrays of the types the solve passes; returns the
+    seconds it took."""
+    start = time.perf_counter()
+    xpos, xmat = np.zeros((2, 3)), np.tile(np.eye(3).reshape(1, 9), (2, 1))
+    ids = np.array([1], dtype=np.int64)
+    residual, jinv = np.empty(6), np.empty((1, 3, 3))
+    planted_residuals(xpos, xmat, ids, np.zeros((1, 3)), np.eye(3)[None], residual, jinv)
+    near = np.zeros(1, dtype=np.bool_)
+    near_pairs(xpos, xmat, ids, ids - 1, np.array([True]), np.ones(2), 0.05, near)
+    near_pairs(xpos, xmat, ids, ids - 1, np.array([False]), np.ones(2), 0.05, near)
+    curve_residuals(
+        xpos, xmat, ids, np.zeros((1, 3)), np.zeros((1, 3)), np.ones(1),
+        np.empty((1, 3)), np.empty(3), np.empty(1),
+    )  # fmt: skip
+    return time.perf_counter() - start
