@@ -157,7 +157,8 @@ class ConstrainedEditor:
         self.solver = "constrained" if constraints == "default" else "unconstrained"
         # the constraints last bound for `edit`: a one-stroke search solves a dozen trial
         # edits from the same pose with the same constraints (binding took ~1 ms each)
-        self._bound: tuple[mujoco.MjModel, bytes, frozenset[str], BoundConstraints] | None = None
+        self._bound: tuple[Scene, mujoco.MjModel, bytes, frozenset[str], BoundConstraints] | None
+        self._bound = None
 
     def constraint_set(self, scene: Scene, disabled: frozenset[str]) -> ConstraintSet | None:
         """The scene's default constraints, every one on except `disabled` (None when "none").
@@ -178,8 +179,8 @@ class ConstrainedEditor:
         self, scene: Scene, qpos: np.ndarray, disabled: frozenset[str]
     ) -> BoundConstraints | None:
         """`constraint_set` bound at `qpos` (nq,) with its quaternions normalised, as
-        `solve_curve_fit` binds them; the last binding is reused for the same scene model,
-        pose and switches, with its workspace brought back to that pose."""
+        `solve_curve_fit` binds them; the last binding is reused for the same scene (and
+        model), pose and switches, with its workspace brought back to that pose."""
         if self.constraints == "none":
             return None
         q = np.array(qpos, dtype=float)
@@ -190,13 +191,19 @@ class ConstrainedEditor:
         mujoco.mj_normalizeQuat(scene.model, q)
         key = q.tobytes()
         last = self._bound
-        if last is not None and last[0] is scene.model and last[1] == key and last[2] == disabled:
-            last[3].update(q)  # where binding leaves the workspace
-            return last[3]
+        if (
+            last is not None
+            and last[0] is scene
+            and last[1] is scene.model
+            and last[2] == key
+            and last[3] == disabled
+        ):
+            last[4].update(q)  # where binding leaves the workspace
+            return last[4]
         cs = self.constraint_set(scene, disabled)
         assert cs is not None
         bound = cs.build(scene, q)
-        self._bound = (scene.model, key, disabled, bound)
+        self._bound = (scene, scene.model, key, disabled, bound)
         return bound
 
     def edit(
