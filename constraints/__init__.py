@@ -18,6 +18,7 @@ from constraints._equality import MjcfEquality as MjcfEquality
 from constraints._equality import carried_free_dofs as carried_free_dofs
 from constraints._equality import equality_bodies as equality_bodies
 from constraints._joint_limits import JointLimits as JointLimits
+from constraints._kernels import warm_up as warm_up
 from constraints._locks import JointLock as JointLock
 from constraints._locks import RotationLock as RotationLock
 from constraints._locks import TranslationLock as TranslationLock

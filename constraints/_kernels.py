@@ -113,3 +113,15 @@ def near_pairs(geom_xpos, geom_xmat, geoms, obstacles, plane, rbound, activation
         else:
             gap = math.sqrt(dx * dx + dy * dy + dz * dz) - rbound[g] - rbound[o]
             near[p] = gap < activation
+
+
+def warm_up() -> None:
+    """Call every kernel once on tiny arrays of the types the constraints pass (numba
+    compiles on first use: seconds with a cold cache); `squidgets3d.solve.warm_up` runs it."""
+    xpos, xmat = np.zeros((2, 3)), np.tile(np.eye(3).reshape(1, 9), (2, 1))
+    ids = np.array([1], dtype=np.int64)
+    residual, jinv = np.empty(6), np.empty((1, 3, 3))
+    planted_residuals(xpos, xmat, ids, np.zeros((1, 3)), np.eye(3)[None], residual, jinv)
+    near = np.zeros(1, dtype=np.bool_)
+    for plane in (True, False):
+        near_pairs(xpos, xmat, ids, ids - 1, np.array([plane]), np.ones(2), 0.05, near)

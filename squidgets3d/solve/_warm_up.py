@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from constraints._kernels import near_pairs, planted_residuals
+import constraints
 from squidgets3d.solve._kernels import curve_residuals
 
 
@@ -20,13 +20,9 @@ def warm_up() -> float:
     """Call every kernel once on tiny arrays of the types the solve passes; returns the
     seconds it took."""
     start = time.perf_counter()
+    constraints.warm_up()
     xpos, xmat = np.zeros((2, 3)), np.tile(np.eye(3).reshape(1, 9), (2, 1))
     ids = np.array([1], dtype=np.int64)
-    residual, jinv = np.empty(6), np.empty((1, 3, 3))
-    planted_residuals(xpos, xmat, ids, np.zeros((1, 3)), np.eye(3)[None], residual, jinv)
-    near = np.zeros(1, dtype=np.bool_)
-    near_pairs(xpos, xmat, ids, ids - 1, np.array([True]), np.ones(2), 0.05, near)
-    near_pairs(xpos, xmat, ids, ids - 1, np.array([False]), np.ones(2), 0.05, near)
     curve_residuals(
         xpos, xmat, ids, np.zeros((1, 3)), np.zeros((1, 3)), np.ones(1),
         np.empty((1, 3)), np.empty(3), np.empty(1),

@@ -43,6 +43,7 @@ CONSTRAINT_NAMES = (
     "contact_points",
     "polygon_margin",
     "support_halfplanes",
+    "warm_up",
     "workspace_for",
 )
 
