@@ -7,12 +7,14 @@ its Jacobian from the witness points (`mj_jac`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 
 from constraints._base import InequalityConstraint
+from constraints._kernels import near_pairs
 from constraints._rows import Constraint
 from constraints._workspace import Workspace
 from constraints.errors import ConstraintValueError
@@ -63,44 +65,51 @@ class NonPenetration(InequalityConstraint):
         self.pairs = tuple((g, o) for g in self.geoms for o in self.obstacles)
         self._plane = {o: int(model.geom_type[o]) == _PLANE for o in self.obstacles}
         self._rbound = model.geom_rbound.copy()
+        # the pairs as arrays, for the near test of all of them in one kernel
+        self._pair_geoms = np.array([g for g, _ in self.pairs], dtype=np.int64)
+        self._pair_obstacles = np.array([o for _, o in self.pairs], dtype=np.int64)
+        self._pair_plane = np.array([self._plane[o] for _, o in self.pairs], dtype=np.bool_)
+        self._pair_near = np.zeros(len(self.pairs), dtype=np.bool_)
         self._fromto = np.zeros(6)
         self._jac = np.zeros((3, int(model.nv)))
-
-    def _near(self, ws: Workspace, g: int, o: int) -> bool:
-        d = ws.data
-        if self._plane[o]:
-            normal = d.geom_xmat[o].reshape(3, 3)[:, 2]
-            height = float((d.geom_xpos[g] - d.geom_xpos[o]) @ normal)
-            return bool(height - self._rbound[g] < self.activation)
-        gap = np.linalg.norm(d.geom_xpos[g] - d.geom_xpos[o]) - self._rbound[g] - self._rbound[o]
-        return bool(gap < self.activation)
 
     def _measure(self, ws: Workspace, with_jacobian: bool) -> tuple[np.ndarray, np.ndarray]:
         m, d = ws.model, ws.data
         dists, rows = [], []
-        for g, o in self.pairs:
-            if not self._near(ws, g, o):
-                continue
-            dist = mujoco.mj_geomDistance(m, d, g, o, self.activation, self._fromto)
+        near = self._pair_near
+        near_pairs(
+            d.geom_xpos,
+            d.geom_xmat,
+            self._pair_geoms,
+            self._pair_obstacles,
+            self._pair_plane,
+            self._rbound,
+            self.activation,
+            near,
+        )
+        fromto, jac = self._fromto, self._jac
+        for p in np.flatnonzero(near).tolist():
+            g, o = self.pairs[p]
+            dist = mujoco.mj_geomDistance(m, d, g, o, self.activation, fromto)
             if dist >= self.activation:
                 continue
             dists.append(dist)
             if not with_jacobian:
                 continue
-            p_g, p_o = self._fromto[:3].copy(), self._fromto[3:].copy()
+            p_g, p_o = fromto[:3].copy(), fromto[3:].copy()
             sep = p_o - p_g
-            length = float(np.linalg.norm(sep))
+            length = math.sqrt(float(sep @ sep))
             if length < 1e-9:  # touching: fall back to the centres' direction
                 sep = d.geom_xpos[o] - d.geom_xpos[g]
-                length = float(np.linalg.norm(sep))
+                length = math.sqrt(float(sep @ sep))
             normal = sep / length if dist >= 0.0 else -sep / length
-            mujoco.mj_jac(m, d, self._jac, None, p_o, int(m.geom_bodyid[o]))
-            jac_o = normal @ self._jac
-            mujoco.mj_jac(m, d, self._jac, None, p_g, int(m.geom_bodyid[g]))
-            rows.append(jac_o - normal @ self._jac)
+            mujoco.mj_jac(m, d, jac, None, p_o, int(m.geom_bodyid[o]))
+            row = normal @ jac
+            mujoco.mj_jac(m, d, jac, None, p_g, int(m.geom_bodyid[g]))
+            row -= normal @ jac
+            rows.append(row)
         nv = int(m.nv)
-        jac = np.array(rows) if rows else np.zeros((0, nv))
-        return np.array(dists, dtype=float), jac
+        return np.array(dists, dtype=float), np.array(rows) if rows else np.zeros((0, nv))
 
     def distances(self, ws: Workspace) -> np.ndarray:
         """Signed distances (n,) [m] of the pairs within `activation` (negative: inside)."""

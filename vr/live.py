@@ -42,10 +42,9 @@ import numpy as np
 import xr
 
 from scenes import Scene
-from squidgets3d.engine import EditRecord, Session
+from squidgets3d.engine import EditRecord, Session, warm_up
 from squidgets3d.errors import InputError
 from squidgets3d.events import WORKFLOWS, ActionEvent, ControllerSample, HeadSample, InputEvent
-from squidgets3d.matching import warm_up
 from squidgets3d.recording import RecordingHeader, RecordingWriter
 from vr.bindings import DEFAULT_BINDINGS, Bindings
 from vr.controls import LiveControls
@@ -496,8 +495,9 @@ def run_live(
         raise RecordingError(f"{recording}: already exists; choose another --record file")
     stop = stop if stop is not None else threading.Event()
     session = session if session is not None else Session(scene)
-    # the matcher's kernels compile now, not when the first stroke ends (seconds, once a machine)
-    logger.info("matcher ready in %.2f s", warm_up())
+    # the matcher's and the solve's kernels compile now, not when the first stroke ends
+    # (seconds, once a machine)
+    logger.info("matcher and solve ready in %.2f s", warm_up())
     feed = LiveFeed(session, scene_name, Path(recording), workflow=workflow, bindings=bindings)
     summary = LiveSummary(recording=Path(recording))
     meta: dict[str, object] = {

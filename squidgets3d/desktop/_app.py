@@ -54,7 +54,7 @@ from squidgets3d.desktop._window import (
     Scroll,
     WindowInput,
 )
-from squidgets3d.engine import Session
+from squidgets3d.engine import Session, warm_up
 from squidgets3d.events import ControllerSample, InputEvent, Pose
 from squidgets3d.overlays import DRAWN_POINTS, FrameContent, StrokeShadow
 from squidgets3d.recording import RecordingHeader, RecordingWriter
@@ -138,6 +138,8 @@ class DesktopApp:
             recording,
             RecordingHeader(scene=scene_name, profile=PROFILE, device=DEVICE, meta=header_meta),
         )
+        # the kernels compile now, not when the first stroke ends (seconds, once a machine)
+        logger.info("matcher and solve ready in %.2f s", warm_up())
         self.engine = EngineThread(
             self.session,
             self.writer,

@@ -30,3 +30,4 @@ from squidgets3d.engine._shown_curves import visible_curves as visible_curves
 from squidgets3d.engine._stroke import Stroke as Stroke
 from squidgets3d.engine._stroke import StrokeBuilder as StrokeBuilder
 from squidgets3d.engine._targets import vertex_targets as vertex_targets
+from squidgets3d.engine._warm_up import warm_up as warm_up

@@ -30,6 +30,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from constraints import EqualityConstraint, InequalityConstraint, JointLimits, Workspace
+from squidgets3d.solve._kernels import curve_residuals
 from squidgets3d.solve._problem import CurveFitProblem
 from squidgets3d.solve._qp import QPStatus, solve_step
 from squidgets3d.solve._result import FitError, IterationRecord, SolveResult, SolveStatus
@@ -44,6 +45,13 @@ INITIAL_RADIUS = 0.25  # [rad or m]
 MAX_RADIUS = 0.5
 PROJECTION_TOL = 1e-6  # equality rows after the final projection [m or rad]
 CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalised mid-solve
+# Inequality violations below this [m or rad] are neither corrected nor penalised mid-solve
+# (the final projection still takes them to 1e-9): a contact held on its clearance (the
+# axe resting on the log) is violated by 1e-9 to 1e-6 after every linearised step, because
+# mesh distances are not smooth; correcting and penalising those stalled drags (up to
+# three rejected steps a frame, each with two projection QPs). 1 um is a hundredth of the
+# clearance (non-penetration keeps 0.1 mm) and of every constraint's tolerance.
+INEQUALITY_SLACK = 1e-6
 PROJECTION_ITERS = 10
 CORRECTION_ITERS = 2
 RANK_RTOL = 1e-4
@@ -52,6 +60,10 @@ CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows
 STALL_RTOL = 1e-3  # a step changing the merit by less than this (relative) ends it
 MODEL_RTOL = 1e-4  # an interior step whose decrease the model predicted this well ends it
 MIN_STEP = 1e-5  # [rad or m] steps (or trust boxes) below this end the iterations
+# A projection step moving no joint value by more than this [rad or m] ends the projection:
+# at a contact the rows cannot push out (mj_geomDistance says 0 for the axe in the log at
+# the strike keyframe) each of its remaining iterations was the same non-step again.
+STUCK_STEP = 1e-12
 
 
 @dataclass
@@ -73,10 +85,11 @@ class _Point:
     limit_violation: float  # largest joint-limit violation [rad or m]
     penalty: float  # constraint part of the merit
     merit: float
+    hint: _ReduceHint | None = None  # the linearizer's: how its last reduction went
 
     @functools.cached_property
     def _reduced(self) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
-        return _reduce(self.rows, self.r)  # only when a step or the residual needs it
+        return _reduce(self.rows, self.r, self.hint)  # only when a step or the residual needs it
 
     @property
     def a(self) -> np.ndarray:
@@ -98,6 +111,16 @@ class _Point:
         return bound if bound <= TINY_RESIDUAL else self._reduced[2]
 
     @property
+    def equality_bound(self) -> float:
+        """An upper bound of `equality_residual` without reducing the rows: the residuals'
+        2-norm (the correctable part is a projection of them)."""
+        return float(np.sqrt(self.r @ self.r)) if self.r.size else 0.0
+
+    def equalities_within(self, tol: float) -> bool:
+        """`equality_residual <= tol`, reducing the rows only when the bound cannot tell."""
+        return self.equality_bound <= tol or self.equality_residual <= tol
+
+    @property
     def inequality_violation(self) -> float:
         rows = max(0.0, -float(self.h.min())) if self.h.size else 0.0
         return max(rows, self.limit_violation)
@@ -114,13 +137,26 @@ class _Point:
         return lower, upper, self.g, self.h
 
 
-def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+@dataclass
+class _ReduceHint:
+    """Whether a linearizer's last reduction dropped a direction: its next pose (nearby,
+    the same rows) most likely does too, so the Cholesky test is skipped for it."""
+
+    deficient: bool = False
+
+
+def _reduce(
+    a: np.ndarray, r: np.ndarray, hint: _ReduceHint | None = None
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
     """Independent rows for `r + a dq = 0`: (a' (k, n) orthonormal, b' (k,), correctable,
     the reducer T (k, m) with a' = T a and b' = -T r).
 
     Directions the free dofs barely move (singular values below RANK_RTOL of the largest)
     are dropped: two grips on a rigid handle held by arms that may not move give nearly
     dependent rows, and forcing their tiny inconsistent residual would demand huge steps.
+    With a `hint` that the last reduction dropped one, the eigendecomposition comes first:
+    the two ways agree (up to rounding) whenever the Cholesky test passes, since it passes
+    only far below the condition at which a direction is dropped.
     """
     n = a.shape[1]
     if a.shape[0] == 0:
@@ -128,16 +164,19 @@ def _reduce(a: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
     gram = a @ a.T
     # Well conditioned (the usual case): a a' = L L', rows L^-1 a, all of them kept. The
     # LAPACK calls are a few microseconds; numpy's eigh costs several times that.
-    chol, info = lapack.dpotrf(gram, lower=1, clean=1)
-    if info == 0:
-        rcond, info = lapack.dpocon(chol, float(np.abs(gram).sum(axis=0).max()), uplo="L")
-        if info == 0 and rcond >= CHOLESKY_RCOND:
-            reducer, info = lapack.dtrtri(chol, lower=1)
-            if info == 0:
-                return reducer @ a, -(reducer @ r), float(np.max(np.abs(r))), reducer
+    if hint is None or not hint.deficient:
+        chol, info = lapack.dpotrf(gram, lower=1, clean=1)
+        if info == 0:
+            rcond, info = lapack.dpocon(chol, float(np.abs(gram).sum(axis=0).max()), uplo="L")
+            if info == 0 and rcond >= CHOLESKY_RCOND:
+                reducer, info = lapack.dtrtri(chol, lower=1)
+                if info == 0:
+                    return reducer @ a, -(reducer @ r), float(np.max(np.abs(r))), reducer
     # a a' = U S^2 U' (eigh of the small Gram matrix is much cheaper than an SVD of a)
     s2, u = np.linalg.eigh(gram)
     keep = s2 > max(RANK_RTOL**2 * float(s2[-1]), 1e-24)
+    if hint is not None:
+        hint.deficient = not bool(keep.all())
     uk = u[:, keep]
     reducer = uk.T / np.sqrt(s2[keep])[:, None]
     ur = uk.T @ r
@@ -185,6 +224,7 @@ class Linearizer:
         self.bodies = curve.bodies[problem.point_index]
         self.local = curve.local_points[problem.point_index]
         self.sqrt_w = np.sqrt(problem.weights)
+        self._body_list = [int(b) for b in self.bodies]
         self.equalities = [c for c in problem.active if isinstance(c, EqualityConstraint)]
         active_limits = [c for c in problem.active if isinstance(c, JointLimits)]
         self.inequalities = [
@@ -203,30 +243,39 @@ class Linearizer:
         self.predicted = 0.0  # the last step's model decrease
         self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
+        self.hint = _ReduceHint()
+        # the equality rows `residuals` took at a pose, for `at` at the same pose
+        self._rows_at: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def at(self, q: np.ndarray, radius_max: float = MAX_RADIUS, *, updated: bool = False) -> _Point:
         """Everything at pose q (nq,); `updated`: the workspace is already at q."""
         ws, dofs, p = self.ws, self.dofs, self.p
+        cached = self._rows_at
+        self._rows_at = None
         if not updated:
             ws.update(q)
         d = ws.data
-        rot = d.xmat[self.bodies].reshape(-1, 3, 3)
-        world = d.xpos[self.bodies] + np.einsum("kij,kj->ki", rot, self.local)
-        diff = world - p.targets
-        distances = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        k = self.bodies.shape[0]
+        world, e, distances = np.empty((k, 3)), np.empty(3 * k), np.empty(k)
+        curve_residuals(
+            d.xpos, d.xmat, self.bodies, self.local, p.targets, self.sqrt_w, world, e, distances
+        )
         jac = self._jac
-        for i, body in enumerate(self.bodies.tolist()):
+        for i, body in enumerate(self._body_list):
             mujoco.mj_jac(ws.model, d, jac[3 * i : 3 * i + 3], None, world[i], body)
         jf = jac[:, dofs] * self._row_weight
-        e = (self.sqrt_w[:, None] * diff).reshape(-1)
         pull = ws.difference(p.reference, q)[dofs]
-        a_rows, r_rows, g_rows, h_rows = [], [], [], []
-        for c in self.equalities:
-            rows = c.compute_equality(ws)
-            a_rows.append(rows.jacobian[:, dofs])
-            r_rows.append(rows.residual)
-        r = _stack(r_rows, 0)
-        a = _stack(a_rows, dofs.size)
+        g_rows, h_rows = [], []
+        if updated and cached is not None and np.array_equal(cached[0], q):
+            r, a = cached[1], cached[2]  # `residuals` just took them at this pose
+        else:
+            a_rows, r_rows = [], []
+            for c in self.equalities:
+                rows = c.compute_equality(ws)
+                a_rows.append(rows.jacobian[:, dofs])
+                r_rows.append(rows.residual)
+            r = _stack(r_rows, 0)
+            a = _stack(a_rows, dofs.size)
         penalty = float(np.maximum(np.abs(r) - CORRECTION_TOL, 0.0).sum()) if r.size else 0.0
         lower = self._unbounded[0].copy()
         upper = self._unbounded[1].copy()
@@ -244,7 +293,7 @@ class Linearizer:
             qp_rows = ineq.compute_qp_inequalities(ws)
             g_rows.append(qp_rows.G[:, dofs])
             h_rows.append(qp_rows.h)
-            penalty += float(np.maximum(-qp_rows.h, 0.0).sum())
+            penalty += float(np.maximum(-qp_rows.h - INEQUALITY_SLACK, 0.0).sum())
         g = _stack(g_rows, dofs.size)
         h = _stack(h_rows, 0)
         # Rows the free dofs cannot change are dropped; so are inequalities out of reach.
@@ -269,6 +318,7 @@ class Linearizer:
             limit_violation,
             penalty,
             merit,
+            self.hint,
         )
 
     def residuals(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -285,8 +335,9 @@ class Linearizer:
                 worst = max(worst, -float(margin.min()))
         if not rows:
             return np.zeros(0), np.zeros((0, dofs.size)), worst
-        r = np.concatenate([x.residual for x in rows])
-        a = np.concatenate([x.jacobian for x in rows])[:, dofs]
+        r = _stack([x.residual for x in rows], 0)
+        a = _stack([x.jacobian[:, dofs] for x in rows], dofs.size)
+        self._rows_at = (q.copy(), r, a)
         return r, a, worst
 
     def retarget(self, pt: _Point) -> _Point:
@@ -339,7 +390,8 @@ def _solve_gram(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     if info == 0:
         rcond, info = lapack.dpocon(chol, float(np.abs(gram).sum(axis=0).max()), uplo="L")
         if info == 0 and rcond >= CHOLESKY_RCOND:
-            return lapack.dpotrs(chol, rhs, lower=1)[0]
+            solved: np.ndarray = lapack.dpotrs(chol, rhs, lower=1)[0]  # (scipy is untyped)
+            return solved
     reg = gram.copy()
     reg.flat[:: gram.shape[0] + 1] += RANK_RTOL**2 * float(np.trace(gram)) + 1e-24
     return np.linalg.solve(reg, rhs)
@@ -358,7 +410,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
     for _ in range(CORRECTION_ITERS):
         r, a, worst = lin.residuals(q)
         updated = True
-        if worst > 1e-9:
+        if worst > INEQUALITY_SLACK:
             return _correct_qp(lin, lin.at(q, updated=True), radius)
         if r.size == 0 or float(np.max(np.abs(r))) <= PROJECTION_TOL:  # cheap: go all the way
             break
@@ -373,7 +425,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
         q = lin.integrate(q, dq)
         updated = False
     pt = lin.at(q, updated=updated)
-    if pt.inequality_violation > 1e-9 or pt.equality_residual > CORRECTION_TOL:
+    if pt.inequality_violation > INEQUALITY_SLACK or not pt.equalities_within(CORRECTION_TOL):
         pt = _correct_qp(lin, pt, radius)  # blocked by a limit, or an inequality violated
     return pt
 
@@ -381,12 +433,15 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
 def _correct_qp(lin: Linearizer, pt: _Point, radius: float) -> _Point:
     """Correction by projection QPs at the trial itself (inequalities violated)."""
     for _ in range(CORRECTION_ITERS):
-        if pt.equality_residual <= CORRECTION_TOL and pt.inequality_violation <= 1e-9:
+        if pt.equalities_within(CORRECTION_TOL) and pt.inequality_violation <= INEQUALITY_SLACK:
             break
         dq = lin.projection_step(pt, radius)
         if dq is None:
             break
-        pt = lin.at(lin.integrate(pt.q, dq))
+        q = lin.integrate(pt.q, dq)
+        if float(np.max(np.abs(q - pt.q))) <= STUCK_STEP:
+            break  # the pose stays: so would the next step
+        pt = lin.at(q)
     return pt
 
 
@@ -394,12 +449,12 @@ def _project(lin: Linearizer, pt: _Point) -> _Point:
     """Onto the constraints: minimum-norm steps `a' b'` on the equalities while no
     inequality is violated and they help, else projection QPs (which keep them)."""
     for _ in range(PROJECTION_ITERS):
-        if pt.equality_residual <= PROJECTION_TOL and pt.inequality_violation <= 1e-9:
+        if pt.equalities_within(PROJECTION_TOL) and pt.inequality_violation <= INEQUALITY_SLACK:
             break
-        if pt.inequality_violation <= 1e-9 and pt.a.shape[0]:
+        if pt.inequality_violation <= INEQUALITY_SLACK and pt.a.shape[0]:
             trial = lin.at(lin.integrate(pt.q, pt.a.T @ pt.b))
             if (
-                trial.inequality_violation <= 1e-9
+                trial.inequality_violation <= INEQUALITY_SLACK
                 and trial.equality_residual < pt.equality_residual
             ):
                 pt = trial
@@ -407,8 +462,19 @@ def _project(lin: Linearizer, pt: _Point) -> _Point:
         dq = lin.projection_step(pt, MAX_RADIUS)
         if dq is None:
             break
-        pt = lin.at(lin.integrate(pt.q, dq))
+        q = lin.integrate(pt.q, dq)
+        if float(np.max(np.abs(q - pt.q))) <= STUCK_STEP:
+            break  # the pose stays (a contact the rows cannot push out): so would the rest
+        pt = lin.at(q)
     return pt
+
+
+def _reported_residual(pt: _Point) -> float:
+    """The trace's equality residual: exact when the rows were reduced at `pt` or the
+    bound exceeds CORRECTION_TOL, else the bound (no reduction just to report it)."""
+    if "_reduced" in pt.__dict__ or pt.equality_bound > CORRECTION_TOL:
+        return pt.equality_residual
+    return pt.equality_bound
 
 
 def _check(lin: Linearizer, pt: _Point) -> tuple[dict[str, float], bool]:
@@ -496,8 +562,8 @@ def iterate(
     while iterations < max_iters:
         if (
             float(pt.distances.max()) <= 0.1 * tol
-            and pt.equality_residual <= CORRECTION_TOL
-            and pt.inequality_violation <= 1e-9
+            and pt.equalities_within(CORRECTION_TOL)
+            and pt.inequality_violation <= INEQUALITY_SLACK
         ):
             status = "reached"
             break
@@ -517,7 +583,7 @@ def iterate(
                 fit_rms=FitError.of(new.distances).rms,
                 fit_max=float(new.distances.max()),
                 merit=new.merit,
-                equality_residual=new.equality_residual,
+                equality_residual=_reported_residual(new),
                 step=step,
                 trust_radius=radius,
                 accepted=accepted,

@@ -179,7 +179,7 @@ def static_forces(
     mujoco.mj_forward(m, d)
     d.qacc[:] = 0.0
     mujoco.mj_inverse(m, d)
-    tau = d.qfrc_inverse.copy()
+    tau: np.ndarray = d.qfrc_inverse.copy()
     unactuated = np.array(sorted(set(range(m.nv)) - _actuated_dofs(m)), dtype=int)
     columns = []
     jac = np.zeros((3, m.nv))
@@ -211,7 +211,8 @@ def static_forces(
     upper = np.full(b.shape[1], grip_limit)
     upper[:n_contact] = np.inf
     x = lsq_linear(b[unactuated], tau[unactuated], bounds=(lower, upper), method="bvls").x
-    return tau - b @ x
+    residual: np.ndarray = tau - b @ x
+    return residual
 
 
 def _root_wrench(scene: Scene, residual: np.ndarray) -> tuple[float, float]:

@@ -16,6 +16,7 @@ SOLVE_NAMES = (
     "build_curve_fit",
     "solve_curve_fit",
     "solve_problem",
+    "warm_up",
 )
 CONSTRAINT_NAMES = (
     "BoundConstraints",
@@ -42,6 +43,7 @@ CONSTRAINT_NAMES = (
     "contact_points",
     "polygon_margin",
     "support_halfplanes",
+    "warm_up",
     "workspace_for",
 )
 
