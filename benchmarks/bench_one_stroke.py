@@ -11,7 +11,9 @@ to a fresh `Session` as a recording would be. Three methods, in the same run, on
 strokes, through the same engine and solve:
 - `session`: the engine as a user runs it (every curve the viewer sees, selection and edit);
 - `nearest`: the curve nearest to the stroke (mean closest-point distance), then the edit;
-- `oracle`: handed the intended curve (isolates the solve and the correspondence).
+- `oracle`: handed the intended curve (isolates the solve and the correspondence);
+  it runs a second time on the same path drawn without noise, so the report shows what
+  the stroke noise alone costs (`clean.fit`; whole-curve and partial strokes apart).
 Per trial: the group moved (the picked curve has the intended curve's attribute set), the
 exact curve, fit (RMS of the intended curve's points to where they were meant, < 20 mm is a
 success), constraint violations (m, and rad with every joint range, declared or not) and the
@@ -22,6 +24,7 @@ p99; written to OUT/report.md and OUT/report.json. Single-threaded.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import pickle
@@ -140,6 +143,7 @@ def evaluate(scene: scenes.Scene, q0: np.ndarray, trial: EditTrial) -> dict:
     }
     outcomes = {m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS}
     row = {**_row(trial, outcomes), "exact.fit": exact_target_fit(scene, trial, intended)}
+    row["clean.fit"] = clean_stroke_fit(scene, q0, trial, curves, intended)
     scene.data.qpos[:] = q0
     scene.forward()
     return row
@@ -194,6 +198,32 @@ def worker() -> int:
 
 def _curve_of(session: Session, name: str) -> SquidgetCurve | None:
     return next((c for c in session.curves if c.name == name), None)
+
+
+# The noise model with every error set to zero (`main` sets it from the calibrated one): the
+# clean-stroke oracle draws the trial's very path without noise.
+CLEAN_NOISE: list = []
+
+
+def clean_stroke_fit(
+    scene: scenes.Scene,
+    q0: np.ndarray,
+    trial: EditTrial,
+    curves: list[SquidgetCurve],
+    intended: SquidgetCurve,
+) -> float:
+    """[m] the oracle's fit when the same path (the same curve, target, cut or part) is
+    drawn without noise: what the correspondence and the solve miss on a perfect stroke.
+    Beside the noisy oracle, the difference is what the stroke noise alone costs."""
+    if not CLEAN_NOISE:
+        return float("nan")
+    clean = make_trial(
+        scene, trial.scene, q0, curves, trial.eye, trial.band, CLEAN_NOISE[0], trial.seed
+    )
+    if clean is None or clean.intended != trial.intended:
+        return float("nan")
+    make = lambda s, t, c=intended: _session(s, t, curves=[c])  # noqa: E731
+    return run_session("oracle", scene, clean, make, _curve_of, intended).fit
 
 
 def exact_target_fit(scene: scenes.Scene, trial: EditTrial, curve: SquidgetCurve) -> float:
@@ -274,6 +304,23 @@ def exact_target(rows: list[dict]) -> str:
     )
 
 
+def noise_free(rows: list[dict]) -> str:
+    """The oracle's fit < 20 mm on noisy against noise-free strokes, whole and partial."""
+    parts = []
+    for label, sel in (
+        ("all", rows),
+        ("whole curve", [r for r in rows if not r["partial"]]),
+        ("40-70 % of it", [r for r in rows if r["partial"]]),
+    ):
+        clean = [r["clean.fit"] for r in sel if np.isfinite(r.get("clean.fit", np.nan))]
+        if sel and clean:
+            parts.append(
+                f"{label}: {_success(sel, 'oracle'):.0%} noisy, "
+                f"{np.mean(np.array(clean) < 0.020):.0%} noise-free ({len(clean)} trials)"
+            )
+    return "oracle fit < 20 mm, the stroke with and without noise: " + "; ".join(parts)
+
+
 def latency(rows: list[dict], method: str) -> str:
     t = np.array([r[f"{method}.seconds"] for r in rows]) * 1e3
     p50, p95, p99 = np.percentile(t, [50, 95, 99])
@@ -318,6 +365,9 @@ def main() -> int:
     warm_up()
     noise = calibrate()
     print(f"noise (CHI 2017 mid-air strokes): {noise.describe()}")
+    zero = dict.fromkeys(("tremor", "lateral_share", "depth_share", "depth_offset"), 0.0)
+    zero.update(size_sd=0.0, turn_sd=0.0, hook_rate=0.0, duplicate_share=0.0)
+    CLEAN_NOISE.append(dataclasses.replace(noise, **zero))
     peer = Peer(args.against) if args.against is not None else None
     rows: list[dict] = []
     peer_rows: list[dict] = []
@@ -353,6 +403,8 @@ def main() -> int:
         "",
         exact_target(rows),
         "",
+        noise_free(rows),
+        "",
         "## Latency (stroke end to record)",
         "",
     ]
@@ -372,6 +424,7 @@ def main() -> int:
         print()
         print(table(rows_of, title))
     print(exact_target(rows))
+    print(noise_free(rows))
     for m in METHODS:
         print(latency(rows, m))
     if peer is not None:
