@@ -53,7 +53,11 @@ import numpy as np
 
 import scenes
 from squidgets3d.engine import ConstrainedEditor, Session, vertex_targets
-from squidgets3d.engine._selection import subsample
+
+try:
+    from squidgets3d.engine._selection import subsample
+except ImportError:  # an older checkout as the peer (--against)
+    from squidgets3d.engine._selection import _subsample as subsample
 from squidgets3d.engine._session import ALTERNATE_POOL
 from squidgets3d.events import ControllerSample
 from squidgets3d.matching import MatchWeights, match_curves
@@ -68,6 +72,45 @@ def start_scene(rec: Recording) -> scenes.Scene:
     if isinstance(keyframe, str):
         scene.reset(keyframe)
     return scene
+
+
+class Watch:
+    """What the benchmark reads of a session while it runs: this checkout's read-only views
+    (`Session.drawing`, `live_time`, `drag`, `selection`, `stroke_so_far`, `settings`), or
+    the private state an older checkout kept instead when it runs as the peer (--against)."""
+
+    def __init__(self, session: Session) -> None:
+        self.s = session
+        self.new = hasattr(type(session), "live_time")
+
+    @property
+    def drawing(self) -> bool:
+        s = self.s
+        return s.drawing if self.new else any(b.drawing for b in s._builders.values())
+
+    @property
+    def live_time(self) -> float:
+        return self.s.live_time if self.new else self.s._live_time
+
+    @property
+    def drag(self):
+        return self.s.drag if self.new else self.s._drag
+
+    @property
+    def selection(self):
+        return self.s.selection if self.new else self.s._selection
+
+    def stroke_so_far(self, hand: str) -> np.ndarray:
+        s = self.s
+        return s.stroke_so_far(hand) if self.new else s._builders[hand].current_points()
+
+    @property
+    def live_points(self) -> int:
+        return self.s.settings.live_points if self.new else self.s.live_points
+
+    @property
+    def stroke_points(self) -> int:
+        return self.s.settings.stroke_points if self.new else self.s.stroke_points
 
 
 def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
@@ -90,26 +133,27 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
         "solve_constrained": ConstrainedEditor(),
         "solve_unconstrained": ConstrainedEditor(constraints="none"),
     }
+    watch = Watch(session)
     for event in rec.events:
-        drawing = isinstance(event, ControllerSample) and session.drawing
-        live_before = session.live_time
-        dragging = session.drag is not None
+        drawing = isinstance(event, ControllerSample) and watch.drawing
+        live_before = watch.live_time
+        dragging = watch.drag is not None
         t0 = time.perf_counter()
         records = session.feed(event)
         ms = (time.perf_counter() - t0) * 1e3
-        if dragging and session.drag is not None and isinstance(event, ControllerSample):
-            if event.hand == session.drag.hand and event.tracking_valid:
-                out["scrub" if session.drag.chain is not None else "drag"].append(ms)
-        if isinstance(event, ControllerSample) and drawing and not records and session.drawing:
+        if dragging and watch.drag is not None and isinstance(event, ControllerSample):
+            if event.hand == watch.drag.hand and event.tracking_valid:
+                out["scrub" if watch.drag.chain is not None else "drag"].append(ms)
+        if isinstance(event, ControllerSample) and drawing and not records and watch.drawing:
             out["sample"].append(ms)
-            if session.live_time != live_before:
+            if watch.live_time != live_before:
                 out["live"].append(ms)
-                points = session.stroke_so_far(event.hand)
+                points = watch.stroke_so_far(event.hand)
                 curves = session.curve_set.world_points_each(session.data)
                 preset = "one_stroke" if session.workflow == "one_stroke" else "select"
                 t0 = time.perf_counter()
                 match_curves(
-                    subsample(points, session.settings.live_points),
+                    subsample(points, watch.live_points),
                     curves,
                     closed=session.shown.closed,
                     weights=MatchWeights.preset(preset),  # type: ignore[arg-type]
@@ -130,7 +174,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                 curves = session.curve_set.world_points_each(session.data)
                 t0 = time.perf_counter()
                 match_curves(
-                    subsample(r.stroke.points, session.settings.stroke_points),
+                    subsample(r.stroke.points, watch.stroke_points),
                     curves,
                     closed=session.shown.closed,
                     weights=MatchWeights.preset("one_stroke"),
@@ -139,7 +183,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                 )
                 out["edit_match_alone"].append((time.perf_counter() - t0) * 1e3)
                 # the solve alone on the edit's own targets, with and without constraints
-                sel = session.selection
+                sel = watch.selection
                 if sel is not None and not r.stroke.click:
                     curve = session.curves[sel.index]
                     m = sel.match

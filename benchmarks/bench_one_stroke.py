@@ -75,8 +75,9 @@ def load(name: str) -> tuple[scenes.Scene, np.ndarray]:
 
 def _session(scene: scenes.Scene, trial: EditTrial, **kw) -> Session:
     session = Session(scene, eye=trial.eye, **kw)
-    session.settings.synthesis_candidates = SETTINGS["candidates"]
-    session.settings.trial_iters = SETTINGS["trial_iters"]
+    settings = getattr(session, "settings", session)  # older checkouts kept them on Session
+    settings.synthesis_candidates = SETTINGS["candidates"]
+    settings.trial_iters = SETTINGS["trial_iters"]
     return session
 
 
