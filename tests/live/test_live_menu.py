@@ -21,6 +21,7 @@ from live_session_cli import (
     put_head,
     remote_controller,
     start_vr,
+    wait_for,
 )
 
 import scenes
@@ -97,13 +98,28 @@ class Menu:
         self.presses = 0
 
     def toggle(self) -> None:
-        """Press and release the off hand's menu button (the Index's left b)."""
+        """Press and release the off hand's menu button (the Index's left b).
+
+        Each state is held until two samples of it are recorded: a poll can read a new pose
+        and still the button from before the remote state changed (the actions are synced
+        before the poses are located), and the recording holds no button states to wait
+        for. The release is waited for after the press (the left hand rested at LEFT
+        before, so an earlier sample there proves nothing)."""
         self.presses += 1
         pressed = LEFT + np.array([0.0, 0.0, 0.004 * self.presses])  # a distinct sample
+        start = len(self.vr.events())
         self.remote.send_controller("left", remote_controller(pressed, b_click=True))
-        self.vr.wait_recorded("the menu press", lambda e: is_left(e) and near(e, pressed))
+        self._held("the menu press", start, pressed)
+        start = len(self.vr.events())
         self.remote.send_controller("left", remote_controller(LEFT))
-        self.vr.wait_recorded("the menu release", lambda e: is_left(e) and near(e, LEFT))
+        self._held("the menu release", start, LEFT)
+
+    def _held(self, what: str, start: int, at: np.ndarray) -> None:
+        """Until two left-hand samples at `at` are recorded after event `start`."""
+        wait_for(
+            what,
+            lambda: sum(1 for e in self.vr.events()[start:] if is_left(e) and near(e, at)) >= 2,
+        )
 
     def actions(self, name: str) -> int:
         return sum(1 for e in self.vr.events() if e.get("type") == "action" and e["action"] == name)
