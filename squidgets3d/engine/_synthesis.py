@@ -19,10 +19,12 @@ Hypotheses for one candidate (`correspondence_hypotheses`):
   starts at the matched start point.
 
 The score (`synthesis_score`, metres): the mean of the stroke's distance to the solved curve
-(is the stroke explained?) and the claimed vertices' distance to the stroke (does the
-claimed part lie on it?), plus the worst constraint violation. The choice minimises the
-score plus a small cost for the part of the curve left out (`synthesis_rank`). A stroke is
-rejected only when no hypothesis gets near it (`reaches`), relative to the stroke's size.
+(is the stroke explained?) and the claimed stretch's distance to the stroke (does the
+claimed part lie on it?), plus the worst constraint violation. Both are means over points
+spread evenly by arc length, so a curve of 4 vertices is judged as one of 40 would be. The
+choice minimises the score plus a small cost for the part of the curve left out
+(`synthesis_rank`). A stroke is rejected only when no hypothesis gets near it (`reaches`),
+relative to the stroke's size.
 """
 
 from __future__ import annotations
@@ -146,11 +148,45 @@ def synthesis_score(
     poly = _closed_loop(solved) if closed else solved
     samples = resample_by_count(stroke, SCORE_SAMPLES) if stroke.shape[0] > 1 else stroke
     explained: float = mean_distance_to_polyline(_floats(poly), _floats(samples))
+    stretch = claimed_stretch(solved, closed, claimed, SCORE_SAMPLES)
     if stroke.shape[0] > 1:
-        on_stroke = mean_distance_to_polyline(_floats(stroke), _floats(solved[claimed]))
+        on_stroke = mean_distance_to_polyline(_floats(stroke), _floats(stretch))
     else:
-        on_stroke = float(np.linalg.norm(solved[claimed] - stroke[0], axis=1).min())
+        on_stroke = float(np.linalg.norm(stretch - stroke[0], axis=1).min())
     return 0.5 * (explained + on_stroke) + max(float(violation), 0.0)
+
+
+def claimed_stretch(
+    solved: np.ndarray, closed: bool, claimed: np.ndarray, count: int
+) -> np.ndarray:
+    """(count, 3) [m] points spread evenly by arc length over the stretch of `solved`
+    (k, 3) between the `claimed` vertices (a contiguous run, wrapping on a closed curve);
+    the claimed vertices themselves when no segment joins two of them.
+
+    By vertices, a rig curve of 4 points overhanging a stroke's ends by a few centimetres
+    would count its two end vertices as half the curve, and a correspondence that slides
+    the curve along a straight stroke (claiming less of it) would win on that alone."""
+    k = solved.shape[0]
+    inside = np.zeros(k, dtype=bool)
+    inside[claimed] = True
+    first = np.arange(k if closed else k - 1)
+    first = first[inside[first] & inside[(first + 1) % k]]
+    if closed and not inside.all():  # in order along the run, across the seam
+        begins = np.flatnonzero(inside & ~np.roll(inside, 1))
+        first = first[np.argsort((first - begins[0]) % k, kind="stable")]
+    if first.size == 0:
+        return solved[claimed]
+    start, end = solved[first], solved[(first + 1) % k]
+    lengths = np.linalg.norm(end - start, axis=1)
+    total = float(lengths.sum())
+    if total <= 0.0:
+        return solved[claimed]
+    cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
+    at = np.linspace(0.0, total, count)
+    seg = np.clip(np.searchsorted(cumulative, at, side="right") - 1, 0, first.size - 1)
+    frac = np.clip((at - cumulative[seg]) / np.maximum(lengths[seg], 1e-12), 0.0, 1.0)
+    stretch: np.ndarray = start[seg] + frac[:, None] * (end[seg] - start[seg])
+    return stretch
 
 
 def _floats(points: np.ndarray) -> np.ndarray:

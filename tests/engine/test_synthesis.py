@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -15,6 +16,7 @@ from squidgets3d.engine._synthesis import (
     COVERAGE_PENALTY,
     REACH_FLOOR,
     REACH_SHARE,
+    claimed_stretch,
     correspondence_hypotheses,
     reaches,
     synthesis_rank,
@@ -73,6 +75,63 @@ def test_a_part_claimed_is_judged_on_that_part() -> None:
     half = synthesis_score(curve, False, np.arange(31), stroke, 0.0)
     whole = synthesis_score(curve, False, np.arange(61), stroke, 0.0)
     assert half < 1e-12 < 10 * MM < whole
+
+
+def line(length: float, n: int, start: float = 0.0) -> np.ndarray:
+    x = np.linspace(start, start + length, n)
+    return np.c_[x, np.zeros(n), np.zeros(n)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    vertices=st.integers(2, 12),
+    overhang=st.floats(0.0, 0.1),
+    bend=st.floats(0.0, 0.05),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_the_score_does_not_depend_on_how_densely_the_curve_is_sampled(
+    vertices: int, overhang: float, bend: float, seed: int
+) -> None:
+    """The same solved geometry scores the same with few vertices or many: a straight
+    curve over a slightly bent stroke, overhanging its ends, whatever rigid motion."""
+    stroke = line(0.6, 50)
+    stroke[:, 1] = bend * np.sin(np.pi * stroke[:, 0] / 0.6)
+    coarse = line(0.6 + 2 * overhang, vertices, -overhang)
+    fine = line(0.6 + 2 * overhang, 10 * (vertices - 1) + 1, -overhang)
+    rot, shift = rigid(seed)
+    scores = [
+        synthesis_score(c @ rot.T + shift, False, np.arange(len(c)), stroke @ rot.T + shift, 0.0)
+        for c in (coarse, fine)
+    ]
+    assert math.isclose(scores[0], scores[1], abs_tol=1e-9)
+
+
+def test_sliding_along_a_straight_stroke_does_not_win_by_claiming_less() -> None:
+    """A stroke over the middle 86 % of a straight 4-vertex rig curve (both ends cut short):
+    the curve centred on it and claimed whole ranks before the curve slid to the stroke's
+    start with its last vertex (off the stroke) left unclaimed."""
+    curve_length, stroke = 0.73, line(0.63, 40, 0.05)
+    centred = line(curve_length, 4, 0.05 - 0.05)
+    slid = line(curve_length, 4, 0.05)
+    whole = synthesis_rank(synthesis_score(centred, False, np.arange(4), stroke, 0.0), 1.0)
+    part = synthesis_rank(synthesis_score(slid, False, np.arange(3), stroke, 0.0), 2 / 3)
+    assert whole < part
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_the_claimed_stretch_runs_between_the_claimed_vertices(closed: bool) -> None:
+    t = np.linspace(0.0, 2 * np.pi, 12, endpoint=False)
+    curve = np.c_[np.cos(t), np.sin(t), np.zeros(12)]
+    claimed = np.array([0, 1, 10, 11]) if closed else np.array([3, 4, 5])
+    stretch = claimed_stretch(curve, closed, claimed, 25)
+    assert stretch.shape == (25, 3)
+    ends = {tuple(np.round(stretch[0], 12)), tuple(np.round(stretch[-1], 12))}
+    want = (10, 1) if closed else (3, 5)
+    assert ends == {tuple(np.round(curve[i], 12)) for i in want}
+    steps = np.linalg.norm(np.diff(stretch, axis=0), axis=1)
+    assert np.allclose(steps, steps.mean(), rtol=1e-9, atol=1e-12)  # even by arc length
+    single = claimed_stretch(curve, closed, np.array([7]), 25)
+    assert np.array_equal(single, curve[[7]])
 
 
 @settings(max_examples=40, deadline=None)
