@@ -167,6 +167,7 @@ def claimed_stretch(
     would count its two end vertices as half the curve, and a correspondence that slides
     the curve along a straight stroke (claiming less of it) would win on that alone."""
     k = solved.shape[0]
+    vertices: np.ndarray = solved[claimed]
     inside = np.zeros(k, dtype=bool)
     inside[claimed] = True
     first = np.arange(k if closed else k - 1)
@@ -175,12 +176,12 @@ def claimed_stretch(
         begins = np.flatnonzero(inside & ~np.roll(inside, 1))
         first = first[np.argsort((first - begins[0]) % k, kind="stable")]
     if first.size == 0:
-        return solved[claimed]
+        return vertices
     start, end = solved[first], solved[(first + 1) % k]
     lengths = np.linalg.norm(end - start, axis=1)
     total = float(lengths.sum())
     if total <= 0.0:
-        return solved[claimed]
+        return vertices
     cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
     at = np.linspace(0.0, total, count)
     seg = np.clip(np.searchsorted(cumulative, at, side="right") - 1, 0, first.size - 1)
