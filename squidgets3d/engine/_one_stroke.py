@@ -2,7 +2,8 @@
 
 `OneStrokeSearch` trial-solves the plausible candidates and their correspondence
 hypotheses (`_synthesis`), retraces siblings at the best trial's pose, finishes the best
-few, refines the winner and ranks everything; it never changes the scene's pose. The
+few, refines the winner and ranks everything; when nothing reaches the stroke it solves the
+rest before giving up. It never changes the scene's pose. The
 `Session` applies what it returns, keeps the history and writes the record.
 """
 
@@ -154,11 +155,45 @@ class OneStrokeSearch:
             if finalist and t.outcome.status == "max_iters":
                 trials[i] = self._finished(t, points)
         trials.sort(key=rank)
-        if trials:  # the winner's targets re-taken where its solved curve meets the stroke
+        self._refine_best(trials, points)
+        if not trials or not reaches(trials[0].score, points):
+            trials = self._before_rejecting(trials, points, editable)
+            self._refine_best(trials, points)
+        return trials
+
+    def _refine_best(self, trials: list[Trial], points: np.ndarray) -> None:
+        """The winner's targets re-taken where its solved curve meets the stroke."""
+        if trials and trials[0].label != "refined":
             refined = self._refined(trials[0], points)
             if refined.score < trials[0].score:
                 trials[0] = refined
-        return trials
+
+    def _before_rejecting(
+        self, trials: list[Trial], points: np.ndarray, editable: list[CurveMatch]
+    ) -> list[Trial]:
+        """When no trial reaches the stroke: the trials still closing in, finished best
+        first, then the matches not tried yet (any energy, best first), until one reaches.
+
+        A trial stopped at its iteration limit has not said how close its curve gets (a
+        long move's often ranks low after a few steps and lands within millimetres when
+        finished), and a long move can put the stroke nearer other curves than the one it
+        moves: the stroke is rejected only once every candidate has been solved."""
+        out = list(trials)
+        for i, t in enumerate(out):
+            if t.outcome.status == "max_iters":
+                out[i] = self._finished(t, points)
+                if reaches(out[i].score, points):
+                    return sorted(out, key=rank)
+        tried = {t.match.index for t in out}
+        for m in editable:
+            if m.index in tried:
+                continue
+            for t in self._hypotheses(m, points):
+                done = self._finished(t, points) if t.outcome.status == "max_iters" else t
+                out.append(done)
+                if reaches(done.score, points):
+                    return sorted(out, key=rank)
+        return sorted(out, key=rank)
 
     def blocked_by(
         self, trial: Trial, points: np.ndarray, constraints: Sequence[str]

@@ -1,0 +1,83 @@
+"""The one-stroke search's rule for rejecting a stroke (engine/_one_stroke.py): a stroke is
+rejected only once every candidate's edit has been solved and none reaches it."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+import scenes
+from squidgets3d.engine import Session
+from squidgets3d.engine._one_stroke import OneStrokeSearch
+from squidgets3d.engine._synthesis import reaches
+from squidgets3d.solve import solve_curve_fit
+
+EYE = np.array([2.0, -1.0, 1.6])
+MM = 1e-3
+
+
+def lifted_handle() -> tuple[Session, np.ndarray]:
+    """A session on the axe scene (rig curves only) and the axe handle's curve at a pose
+    the constraints allow with the axe lifted 20 cm: the stroke."""
+    scene = scenes.load("axe_chopper")
+    session = Session(scene, abstraction=False, eye=EYE)
+    handle = next(c for c in session.curves if c.name == "rig:axe_handle")
+    lift = np.array([0.0, 0.0, 0.2])
+    result = solve_curve_fit(scene, handle, handle.world_points(scene.data) + lift)
+    assert result.converged
+    moved = mujoco.MjData(scene.model)
+    moved.qpos[:] = result.q
+    mujoco.mj_kinematics(scene.model, moved)
+    return session, handle.world_points(moved)
+
+
+def search_of(session: Session, candidates: int) -> OneStrokeSearch:
+    ws = session.ws
+    return OneStrokeSearch(
+        ws.scene,
+        ws.curves,
+        ws.editor,
+        disabled=frozenset(),
+        eye=EYE,
+        scratch=ws.scratch,
+        candidates=candidates,
+    )
+
+
+def test_a_stroke_no_candidate_reaches_is_tried_on_the_rest_of_the_pool() -> None:
+    """The stroke resembles the right leg's curve most (the pool says so, and only one
+    candidate is solved): that edit cannot reach it, so before rejecting the stroke the
+    search solves the other matches, and the axe handle's edit lands on it."""
+    session, stroke = lifted_handle()
+    ws = session.ws
+    pool = ws.match(stroke, "one_stroke", top_k=12, max_energy=math.inf)
+    names = [ws.curves[m.index].name for m in pool]
+    leg = pool[names.index("rig:right_leg")]
+    pool = [leg, *(m for m in pool if m is not leg)]
+    before = ws.scene.data.qpos.copy()
+
+    trials = search_of(session, candidates=1).trials(stroke, pool)
+
+    best = trials[0]
+    assert ws.curves[best.match.index].name == "rig:axe_handle"
+    assert reaches(best.score, stroke) and best.score < 5 * MM
+    legs = [t for t in trials if ws.curves[t.match.index].name == "rig:right_leg"]
+    assert legs and all(not reaches(t.score, stroke) for t in legs)
+    assert np.array_equal(ws.scene.data.qpos, before)  # the search never moves the scene
+
+
+def test_when_nothing_reaches_every_match_has_been_solved() -> None:
+    """A stroke 1 m beside the character: every editable match of the pool was solved
+    (each appears among the trials) before the search gives up."""
+    session, stroke = lifted_handle()
+    ws = session.ws
+    far = stroke + np.array([0.0, 1.0, 0.0])
+    pool = ws.match(far, "one_stroke", top_k=12, max_energy=math.inf)
+
+    trials = search_of(session, candidates=1).trials(far, pool)
+
+    assert trials and not reaches(trials[0].score, far)
+    assert {t.match.index for t in trials} == {m.index for m in pool}
+    assert all(t.outcome.status != "max_iters" for t in trials)
