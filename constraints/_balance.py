@@ -68,6 +68,8 @@ class StaticBalance(InequalityConstraint):
         self.root_mass = float(model.body_subtreemass[self.root])
         self.carried_mass = model.body_mass[self.carried].astype(float)
         self.total_mass = self.root_mass + float(self.carried_mass.sum())
+        # (workspace, its generation, margins, their Jacobian or None) at the last pose
+        self._memo: tuple[Workspace, int, np.ndarray, np.ndarray | None] | None = None
 
     def com(self, data: mujoco.MjData) -> np.ndarray:
         """(3,) [m] world centre of mass of the character and what it carries."""
@@ -92,10 +94,24 @@ class StaticBalance(InequalityConstraint):
         """Signed distance [m] of the COM projection to the polygon edge (without `margin`)."""
         return polygon_margin(self.a, self.b, self.com(data)[:2])
 
+    def _at(self, ws: Workspace) -> tuple[Workspace, int, np.ndarray, np.ndarray | None]:
+        """The memo of the workspace's pose (its `generation`), the margins measured: the
+        solve asks for the margins and then their rows at one pose."""
+        memo = self._memo
+        if memo is None or memo[0] is not ws or memo[1] != ws.generation:
+            margin: np.ndarray = self.b - self.margin - self.a @ self.com(ws.data)[:2]
+            margin.setflags(write=False)
+            memo = self._memo = (ws, ws.generation, margin, None)
+        return memo
+
     def compute_margin(self, ws: Workspace) -> np.ndarray:
-        margin: np.ndarray = self.b - self.margin - self.a @ self.com(ws.data)[:2]
-        return margin
+        return self._at(ws)[2]
 
     def compute_margin_jacobian(self, ws: Workspace) -> np.ndarray:
-        jacobian: np.ndarray = -self.a @ self.com_jacobian(ws)[:2]
+        memo = self._at(ws)
+        jacobian = memo[3]
+        if jacobian is None:
+            jacobian = -self.a @ self.com_jacobian(ws)[:2]
+            jacobian.setflags(write=False)
+            self._memo = (*memo[:3], jacobian)
         return jacobian

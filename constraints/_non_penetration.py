@@ -20,6 +20,9 @@ from constraints._workspace import Workspace
 from constraints.errors import ConstraintValueError
 
 _PLANE = int(mujoco.mjtGeom.mjGEOM_PLANE)
+_Witness = tuple[int, float, np.ndarray]  # (pair, signed distance [m], fromto (6,) [m])
+# (workspace, its generation, distances, witnesses, rows or None): the last pose measured
+_Memo = tuple[Workspace, int, np.ndarray, list[_Witness], np.ndarray | None]
 
 
 def geom_ids(model: mujoco.MjModel, names: Sequence[str], where: str) -> list[int]:
@@ -72,10 +75,23 @@ class NonPenetration(InequalityConstraint):
         self._pair_near = np.zeros(len(self.pairs), dtype=np.bool_)
         self._fromto = np.zeros(6)
         self._jac = np.zeros((3, int(model.nv)))
+        self._memo: _Memo | None = None
 
-    def _measure(self, ws: Workspace, with_jacobian: bool) -> tuple[np.ndarray, np.ndarray]:
+    def _measure(self, ws: Workspace, with_jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """(distances (n,), rows (n, nv) or None) of the pairs within `activation`; kept
+        for the workspace's pose (its `generation`): the solve asks for the margins and
+        then the rows at one pose, and the check for the distances at its last one."""
+        memo = self._memo
+        if memo is None or memo[0] is not ws or memo[1] != ws.generation:
+            memo = self._memo = (ws, ws.generation, *self._distances(ws), None)
+        if with_jacobian and memo[4] is None:
+            memo = self._memo = (*memo[:4], self._rows(ws, memo[3]))
+        return memo[2], memo[4]
+
+    def _distances(self, ws: Workspace) -> tuple[np.ndarray, list[_Witness]]:
+        """Signed distances of the near pairs and (pair, distance, witness points (6,)) of each."""
         m, d = ws.model, ws.data
-        dists, rows = [], []
+        dists, witnesses = [], []
         near = self._pair_near
         near_pairs(
             d.geom_xpos,
@@ -87,16 +103,27 @@ class NonPenetration(InequalityConstraint):
             self.activation,
             near,
         )
-        fromto, jac = self._fromto, self._jac
+        fromto = self._fromto
         for p in np.flatnonzero(near).tolist():
             g, o = self.pairs[p]
             dist = mujoco.mj_geomDistance(m, d, g, o, self.activation, fromto)
             if dist >= self.activation:
                 continue
             dists.append(dist)
-            if not with_jacobian:
-                continue
-            p_g, p_o = fromto[:3].copy(), fromto[3:].copy()
+            witnesses.append((p, dist, fromto.copy()))
+        out = np.array(dists, dtype=float)
+        out.setflags(write=False)
+        return out, witnesses
+
+    def _rows(self, ws: Workspace, witnesses: list[_Witness]) -> np.ndarray:
+        """The margins' Jacobian rows (n, nv): the normal component of the witness points'
+        relative velocity."""
+        m, d = ws.model, ws.data
+        jac = self._jac
+        rows = []
+        for p, dist, fromto in witnesses:
+            g, o = self.pairs[p]
+            p_g, p_o = fromto[:3], fromto[3:]
             sep = p_o - p_g
             length = math.sqrt(float(sep @ sep))
             if length < 1e-9:  # touching: fall back to the centres' direction
@@ -108,8 +135,9 @@ class NonPenetration(InequalityConstraint):
             mujoco.mj_jac(m, d, jac, None, p_g, int(m.geom_bodyid[g]))
             row -= normal @ jac
             rows.append(row)
-        nv = int(m.nv)
-        return np.array(dists, dtype=float), np.array(rows) if rows else np.zeros((0, nv))
+        out = np.array(rows) if rows else np.zeros((0, int(m.nv)))
+        out.setflags(write=False)
+        return out
 
     def distances(self, ws: Workspace) -> np.ndarray:
         """Signed distances (n,) [m] of the pairs within `activation` (negative: inside)."""
@@ -120,10 +148,13 @@ class NonPenetration(InequalityConstraint):
         return margin
 
     def compute_margin_jacobian(self, ws: Workspace) -> np.ndarray:
-        return self._measure(ws, with_jacobian=True)[1]
+        rows = self._measure(ws, with_jacobian=True)[1]
+        assert rows is not None
+        return rows
 
     def compute_qp_inequalities(self, ws: Workspace) -> Constraint:
         dist, jac = self._measure(ws, with_jacobian=True)
+        assert jac is not None
         return Constraint(-jac, dist - self.clearance)
 
     def compute_violation(self, ws: Workspace) -> float:

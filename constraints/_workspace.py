@@ -31,7 +31,8 @@ class Workspace:
 
     After `update`: `data.xpos`/`xmat`/`subtree_com` are current, `data.contact` holds the
     declared pairs' contacts, and `efc_J` (nefc, nv) / `data.efc_pos` the constraint rows
-    MuJoCo makes (equalities and contacts).
+    MuJoCo makes (equalities and contacts). `data` is changed by `update` only, and
+    `generation` counts the updates (constraints reuse measurements of the same one).
     """
 
     def __init__(
@@ -59,6 +60,9 @@ class Workspace:
         self.data = mujoco.MjData(m)
         self.nv = int(m.nv)
         self._efc_J: np.ndarray | None = None
+        # counts `update` calls: a constraint may keep what it measured at one pose (as
+        # long as the generation stays) instead of measuring the same pose again
+        self.generation = 0
         self._jac = np.zeros((3, self.nv))
         self._jacr = np.zeros((3, self.nv))
 
@@ -72,6 +76,7 @@ class Workspace:
         mujoco.mj_collision(m, d)
         mujoco.mj_makeConstraint(m, d)
         self._efc_J = None
+        self.generation += 1
 
     @property
     def qpos(self) -> np.ndarray:
