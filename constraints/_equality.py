@@ -91,6 +91,7 @@ class MjcfEquality(EqualityConstraint):
         self._mine = np.zeros(max(int(model.neq), 1), dtype=bool)
         self._mine[self.eq_ids] = True
         self._row_cache: dict[bytes, np.ndarray] = {}
+        self._position_cache: dict[bytes, list[np.ndarray]] = {}
         self.position_rows = {
             int(i): _POSITION_ROWS.get(int(model.eq_type[i]), 0) for i in self.eq_ids
         }
@@ -118,18 +119,34 @@ class MjcfEquality(EqualityConstraint):
         rows = self._rows(ws)
         return EqualityRows(ws.data.efc_pos[rows], ws.efc_J[rows])
 
-    def drifts(self, ws: Workspace) -> dict[str, float]:
-        """Position drift [m] of each equality, by name."""
+    def _position_rows(self, ws: Workspace) -> list[np.ndarray]:
+        """Per equality of this constraint, its position rows among the `efc` rows (all
+        its rows if it has no rotation part); cached like `_rows`, by the row layout."""
         d = ws.data
         ids = d.efc_id[: d.ne]  # MuJoCo puts the equality rows first
-        out = {}
-        for eq, name in zip(self.eq_ids, self.names, strict=True):
-            rows = np.flatnonzero(ids == eq)
-            npos = self.position_rows[int(eq)]
-            pos = d.efc_pos[rows[:npos]] if npos else d.efc_pos[rows]
-            out[name] = float(np.linalg.norm(pos))
-        return out
+        key = ids.tobytes()
+        per = self._position_cache.get(key)
+        if per is None:
+            if len(self._position_cache) > 64:
+                self._position_cache.clear()
+            per = []
+            for eq in self.eq_ids:
+                rows = np.flatnonzero(ids == eq)
+                npos = self.position_rows[int(eq)]
+                per.append(rows[:npos] if npos else rows)
+            self._position_cache[key] = per
+        return per
+
+    def drifts(self, ws: Workspace) -> dict[str, float]:
+        """Position drift [m] of each equality, by name."""
+        pos = ws.data.efc_pos
+        return {
+            name: float(np.linalg.norm(pos[rows]))
+            for name, rows in zip(self.names, self._position_rows(ws), strict=True)
+        }
 
     def compute_violation(self, ws: Workspace) -> float:
-        drifts = self.drifts(ws)
-        return max(drifts.values()) if drifts else 0.0
+        pos = ws.data.efc_pos
+        return max(
+            (float(np.linalg.norm(pos[rows])) for rows in self._position_rows(ws)), default=0.0
+        )
