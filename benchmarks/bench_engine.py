@@ -9,7 +9,7 @@ call (wall clock, `perf_counter`):
   match (16-point subsample against every curve). Reported for all samples and for the
   samples that ran a live match.
 * select-drag sample: a sample of the dragging hand while squeeze is held: one warm-started
-  `DragSolver.update` (4 Gauss-Newton steps at most) and the pose update;
+  `DragSolver.update` (one Gauss-Newton step by default) and the pose update;
 * chain scrub sample (`bookmark_chop`): a sample of the hand dragging along a bookmark
   chain: the nearest path point, the blend of two bookmarks, restored through the
   constraints (a constrained solve whenever the blend breaks the grips or the feet);

@@ -7,7 +7,7 @@ limits, and the two grips as equality constraints. Three measurements:
 * full solve: from the stance pose to targets = the curve moved rigidly by a random offset
   (about 8 cm, 10 degrees), to convergence;
 * drag update: 90 frames of a rigid drag (2 mm and 0.3 degrees per frame), warm-started,
-  at most 4 Gauss-Newton steps per frame (mink: 4 IK steps per frame);
+  `DragSolver`'s default steps per frame (one Gauss-Newton step; mink: 4 IK steps per frame);
 * violations of every plausibility constraint of the scene at the end (ours is also run
   with all of the scene's default constraints: feet planted, axe clear, balance).
 

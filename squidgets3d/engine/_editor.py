@@ -140,7 +140,7 @@ class ConstrainedEditor:
         regularization: float = DEFAULT_REGULARIZATION,
         max_iters: int = DEFAULT_MAX_ITERS,
         tol: float = DEFAULT_TOL,
-        drag_iters: int = 4,
+        drag_iters: int = 1,  # DragSolver's default: one step per sample
     ) -> None:
         if constraints not in ("default", "none"):
             raise InputError(f"constraints: expected 'default' or 'none', got {constraints!r}")

@@ -4,7 +4,8 @@ When a drag starts, the constraints are bound at the pose of that moment (feet p
 where they stand, locks holding its values) and the regularisation pulls towards it ("A'
 close to A", A being the pose the drag began at). Each frame the controller moves the
 selected curve rigidly; `update_rigid(rotation, translation)` turns that into targets for
-the grabbed points, and a few warm-started Gauss-Newton steps plus the projection follow.
+the grabbed points, and a warm-started Gauss-Newton step (by default one,
+`iters_per_update`) plus the projection follow.
 """
 
 from __future__ import annotations
@@ -17,11 +18,27 @@ import numpy.typing as npt
 from scenes import Scene
 from squidgets3d.curves import SquidgetCurve
 from squidgets3d.errors import InputError
-from squidgets3d.solve._gauss_newton import DEFAULT_TOL, Linearizer, _Point, iterate
+from squidgets3d.solve._gauss_newton import (
+    DEFAULT_TOL,
+    INITIAL_RADIUS,
+    Linearizer,
+    _Point,
+    iterate,
+)
 from squidgets3d.solve._problem import DEFAULT_REGULARIZATION, ConstraintsArg, build_curve_fit
 from squidgets3d.solve._result import SolveResult
 
-DEFAULT_ITERS_PER_UPDATE = 4
+# One Gauss-Newton step (with its correction and the projection) per frame: the next frame
+# continues from this one's pose, so further steps within a frame only chase a target the
+# hand is already leaving. On the line-of-action recording (the axe on the log, every
+# default constraint) 4 steps a frame gave a mean RMS fit of 0.384 mm, 1 step 0.397 mm
+# (with the trust box carried over, below), at p95 5.5 ms instead of 1.7 ms a sample (the
+# budget is 2 ms).
+DEFAULT_ITERS_PER_UPDATE = 1
+# Each frame starts with the trust box the last one ended with (shrunk after a rejected
+# step, grown after a full one), not smaller than this [rad or m]: restarting every frame
+# at INITIAL_RADIUS, a step rejected there was rejected again in every frame after it.
+MIN_CARRIED_RADIUS = 0.01
 _EYE = np.eye(3)
 
 
@@ -71,15 +88,17 @@ class DragSolver:
         self.tol = float(tol)
         self._lin = Linearizer(self.problem)
         self._last: _Point | None = None  # final point of the last frame, reused as the start
+        self._radius = INITIAL_RADIUS  # trust box for the next frame's first step
         self.frames = 0
 
     def update(self, targets: npt.ArrayLike) -> SolveResult:
         """One frame: targets (k, 3) [m] for the dragged points; warm start from `q`."""
         self._lin.p = self.problem.with_targets(targets)
         start = self._last if self._last is not None else self.q
-        result, self._last = iterate(
-            self._lin, start, max_iters=self.iters_per_update, tol=self.tol
+        result, self._last, radius = iterate(
+            self._lin, start, max_iters=self.iters_per_update, tol=self.tol, radius=self._radius
         )
+        self._radius = max(radius, MIN_CARRIED_RADIUS)
         self.q = np.array(result.q)
         self.frames += 1
         return result

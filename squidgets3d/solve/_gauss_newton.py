@@ -543,11 +543,14 @@ def iterate(
     *,
     max_iters: int,
     tol: float,
-) -> tuple[SolveResult, _Point]:
+    radius: float = INITIAL_RADIUS,
+) -> tuple[SolveResult, _Point, float]:
     """The solve on a prepared linearizer (reused across frames by `DragSolver`).
 
     q0 may be the final point of a previous call (same pose, new targets): its kinematics
-    and constraint rows are then reused. Returns the result and its final point.
+    and constraint rows are then reused. `radius` is the first trust box. Returns the
+    result, its final point and the trust box the iterations ended with (a drag starts
+    its next frame from it).
     """
     problem = lin.p
     if isinstance(q0, _Point):
@@ -555,7 +558,6 @@ def iterate(
     else:
         pt = lin.at(problem.reference if q0 is None else np.asarray(q0, dtype=float))
     start = pt
-    radius = INITIAL_RADIUS
     trace: list[IterationRecord] = []
     status: SolveStatus = "max_iters"
     iterations = 0
@@ -614,4 +616,4 @@ def iterate(
                 # a short step that ties: at the optimum up to the merit's noise
                 status = "stationary"
                 break
-    return _finish(lin, pt, start, iterations, status, trace, tol)
+    return (*_finish(lin, pt, start, iterations, status, trace, tol), radius)
