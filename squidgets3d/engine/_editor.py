@@ -276,8 +276,13 @@ class ConstrainedEditor:
         cs = self.constraint_set(scene, disabled_constraints)
         if cs is None:
             return EditOutcome(q, 0.0, True, (), f"{self.solver}_restore", status="target")
-        bound = cs.build(scene, q)
-        bound.update(q)
+        # bound and solved from the target with its quaternions normalised, as
+        # `solve_curve_fit` takes q0 (a blend of two bookmarks is normalised only to
+        # rounding, and a binding at another pose than q0 is refused)
+        start = q.copy()
+        mujoco.mj_normalizeQuat(scene.model, start)
+        bound = cs.build(scene, start)
+        bound.update(start)
         if bound.feasible():
             violations = tuple(sorted((k, float(v)) for k, v in bound.violations().items()))
             return EditOutcome(
@@ -288,11 +293,11 @@ class ConstrainedEditor:
             curve,
             np.asarray(curve.local_points)
             if np.all(curve.bodies == 0)
-            else _world(scene, q, curve),
+            else _world(scene, start, curve),
             constraints=bound,  # bound at the target above: not bound twice
             weights=np.zeros(len(curve)),
             regularization=1.0,
-            q0=q,
+            q0=start,
             max_iters=self.max_iters,
             tol=self.tol,
         )

@@ -129,6 +129,28 @@ def test_restore_from_before_a_grip_change_keeps_the_grip() -> None:
     assert abs(d.session.qpos[elbow] - stance[elbow]) < abs(off[elbow] - stance[elbow])
 
 
+def test_restore_of_a_pose_normalised_only_to_rounding() -> None:
+    """A chain blend's quaternions are unit only to rounding; when the pose breaks a
+    constraint, the restore solves from it normalised (it raised before: the constraints
+    were bound at the pose itself, `solve_curve_fit` started from it normalised)."""
+    scene = scenes.load("axe_chopper")
+    scene.reset("stance")
+    off = scene.qpos
+    off[scene.joint("right_elbow").qpos.start] += 0.35  # the right hand off the handle
+    root = scene.joint("root")
+    assert root.type == "free"
+    off[root.qpos.start + 3 : root.qpos.stop] *= 1.0 + 1e-12  # its quaternion
+    c = Canvas.from_spec(scene.definition.canvases[0])
+    joints = tuple(scene.joint_names)
+    points = c.from_plane(np.array([[-0.125, -0.035], [-0.1, 0.0], [-0.065, 0.05]]))
+    board = Board.from_canvases([c]).with_bookmark(Bookmark("b", "poses", points, off, joints))
+    d = Driver(Session(scene, board=board))
+    (restore,) = d.stroke(tick(d.session, -0.1))
+    assert restore.kind == "restore" and restore.solve is not None
+    assert restore.solve.status not in ("target_feasible", "fallback")
+    assert grip_gap(scene, d.session.qpos) < 1e-4
+
+
 def test_chain_scrub_scratch_out_and_undo_redo_of_every_step() -> None:
     d = new("stance")
     s = d.session
