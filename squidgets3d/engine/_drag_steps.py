@@ -131,6 +131,9 @@ class DragSteps:
                     subject=chain.name,
                 )
             ]
+        if drag.handle is not None:  # a sample a step trails the hand: land once let go
+            drag.last = drag.handle.settle()
+            self.ws.set_pose(drag.last.qpos)
         self.ws.commit(f"drag:{self.ws.curves[drag.index].name}", drag.state_before)
         sel = self.ws.picked.selection
         match = sel.match if sel is not None else None

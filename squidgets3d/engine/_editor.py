@@ -66,10 +66,14 @@ class EditOutcome:
 
 
 class DragHandle(Protocol):
-    """One drag in progress: `update(targets)` per input sample."""
+    """One drag in progress: `update(targets)` per input sample, `settle()` once released."""
 
     def update(self, targets: np.ndarray) -> EditOutcome:
         """targets: (v, 3) [m] world positions for the dragged vertices."""
+        ...
+
+    def settle(self) -> EditOutcome:
+        """The last sample's targets solved to convergence: the pose the drag ends at."""
         ...
 
 
@@ -254,7 +258,7 @@ class ConstrainedEditor:
             iters_per_update=self.drag_iters,
             tol=self.tol,
         )
-        return _ConstrainedDrag(solver, f"{self.solver}_drag")
+        return _ConstrainedDrag(solver, f"{self.solver}_drag", self.max_iters)
 
     def restore(
         self,
@@ -313,9 +317,13 @@ def _world(scene: Scene, qpos: np.ndarray, curve: SquidgetCurve) -> np.ndarray:
 
 
 class _ConstrainedDrag:
-    def __init__(self, solver: DragSolver, name: str) -> None:
+    def __init__(self, solver: DragSolver, name: str, settle_iters: int) -> None:
         self.solver = solver
         self.name = name
+        self.settle_iters = settle_iters
 
     def update(self, targets: npt.ArrayLike) -> EditOutcome:
         return EditOutcome.from_result(self.solver.update(targets), self.name)
+
+    def settle(self) -> EditOutcome:
+        return EditOutcome.from_result(self.solver.settle(self.settle_iters), self.name)

@@ -103,6 +103,18 @@ class DragSolver:
         self.frames += 1
         return result
 
+    def settle(self, max_iters: int) -> SolveResult:
+        """The last frame's targets solved on, up to `max_iters` more steps, until the solve
+        stops: where the drag ends (one step a frame trails a moving hand; once the hand
+        lets go there is time to land). Before any frame, the start pose held."""
+        start = self._last if self._last is not None else self.q
+        result, self._last, radius = iterate(
+            self._lin, start, max_iters=max_iters, tol=self.tol, radius=self._radius
+        )
+        self._radius = max(radius, MIN_CARRIED_RADIUS)
+        self.q = np.array(result.q)
+        return result
+
     def update_rigid(
         self,
         rotation: npt.ArrayLike,

@@ -193,6 +193,31 @@ def test_select_drag_follows_the_controller_warm_started() -> None:
     assert session.history.can_undo
 
 
+def test_a_drag_released_after_a_fast_move_lands_where_the_hand_let_go() -> None:
+    """One solve step a sample trails a hand that jumps 20 cm up in one sample (by about
+    6 cm); once the hand lets go the drag is solved on to convergence, and that is the
+    pose committed."""
+    now, _ = handle_points()
+    session = new_session(workflow="select_drag")
+    session.feed_all(stroke_events(dense(now), 0.1))
+    jump = np.array([0.0, 0.0, 0.2])
+    at = [np.zeros(3), np.zeros(3), jump]
+    grip = [
+        ControllerSample(time=2.0 + 0.01 * i, hand="right", pose=Pose(now[1] + d), squeeze=1.0)
+        for i, d in enumerate(at)
+    ]
+    session.feed_all(grip)
+    trailing = np.abs(curve_points(session, "rig:axe_handle") - now - jump).max()
+    (drag,) = session.feed_all([release(2.1)])
+    assert drag.kind == "drag" and drag.solve is not None
+    assert_plausible_edit(drag)
+    landed = np.abs(curve_points(session, "rig:axe_handle") - now - jump).max()
+    assert drag.solve.converged and landed < 1 * MM and trailing > 10 * MM
+    assert np.array_equal(drag.qpos_after, session.data.qpos)
+    session.feed_all([button(2.2, "b"), release(2.21)])  # one undo: the drag, settle and all
+    assert np.abs(curve_points(session, "rig:axe_handle") - now).max() < 1e-9
+
+
 def test_toggle_constraint_changes_the_solve() -> None:
     """With the grips on, the right arm cannot leave the axe; switched off, it can."""
     scene = scenes.load("axe_chopper")
