@@ -113,11 +113,7 @@ def test_restore_from_before_a_grip_change_keeps_the_grip() -> None:
     off = stance.copy()
     off[elbow] += 0.35  # the right hand off the handle: drawn while the grips were off
     assert grip_gap(scene, off) > 0.03
-    c = Canvas.from_spec(scene.definition.canvases[0])
-    joints = tuple(scene.joint_names)
-    points = c.from_plane(np.array([[-0.125, -0.035], [-0.1, 0.0], [-0.065, 0.05]]))
-    board = Board.from_canvases([c]).with_bookmark(Bookmark("b", "poses", points, off, joints))
-    d = Driver(Session(scene, board=board))
+    d = Driver(Session(scene, board=one_bookmark_board(scene, off)))
     (restore,) = d.stroke(tick(d.session, -0.1))
     assert restore.kind == "restore" and restore.solve is not None
     assert restore.solve.converged and restore.solve.status != "target_feasible"
@@ -127,6 +123,14 @@ def test_restore_from_before_a_grip_change_keeps_the_grip() -> None:
     knee = scene.joint("left_knee").qpos.start
     assert abs(d.session.qpos[knee] - off[knee]) < 0.02
     assert abs(d.session.qpos[elbow] - stance[elbow]) < abs(off[elbow] - stance[elbow])
+
+
+def one_bookmark_board(scene: scenes.Scene, pose: np.ndarray) -> Board:
+    """The scene's first canvas holding one bookmark "b" of `pose`, its mark a tick."""
+    c = Canvas.from_spec(scene.definition.canvases[0])
+    points = c.from_plane(np.array([[-0.125, -0.035], [-0.1, 0.0], [-0.065, 0.05]]))
+    mark = Bookmark("b", "poses", points, pose, tuple(scene.joint_names))
+    return Board.from_canvases([c]).with_bookmark(mark)
 
 
 def test_restore_of_a_pose_normalised_only_to_rounding() -> None:
@@ -140,11 +144,7 @@ def test_restore_of_a_pose_normalised_only_to_rounding() -> None:
     root = scene.joint("root")
     assert root.type == "free"
     off[root.qpos.start + 3 : root.qpos.stop] *= 1.0 + 1e-12  # its quaternion
-    c = Canvas.from_spec(scene.definition.canvases[0])
-    joints = tuple(scene.joint_names)
-    points = c.from_plane(np.array([[-0.125, -0.035], [-0.1, 0.0], [-0.065, 0.05]]))
-    board = Board.from_canvases([c]).with_bookmark(Bookmark("b", "poses", points, off, joints))
-    d = Driver(Session(scene, board=board))
+    d = Driver(Session(scene, board=one_bookmark_board(scene, off)))
     (restore,) = d.stroke(tick(d.session, -0.1))
     assert restore.kind == "restore" and restore.solve is not None
     assert restore.solve.status not in ("target_feasible", "fallback")
