@@ -10,6 +10,8 @@ call (wall clock, `perf_counter`):
   samples that ran a live match.
 * select-drag sample: a sample of the dragging hand while squeeze is held: one warm-started
   `DragSolver.update` (one Gauss-Newton step by default) and the pose update;
+* select-drag release: the sample letting go of the squeeze: the drag solved on to
+  convergence from its last sample (`DragHandle.settle`), the history entry and the record;
 * chain scrub sample (`bookmark_chop`): a sample of the hand dragging along a bookmark
   chain: the nearest path point, the blend of two bookmarks, restored through the
   constraints (a constrained solve whenever the blend breaks the grips or the feet);
@@ -119,6 +121,7 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {
         "sample": [],
         "drag": [],
+        "release": [],
         "scrub": [],
         "bookmark": [],
         "restore": [],
@@ -162,6 +165,8 @@ def run(rec: Recording, editor: ConstrainedEditor) -> dict[str, list[float]]:
                 )
                 out["live_match_alone"].append((time.perf_counter() - t0) * 1e3)
         for r in records:
+            if r.kind == "drag":
+                out["release"].append(ms)
             if r.stroke is not None and r.kind in ("bookmark", "chain"):
                 out["bookmark"].append(ms)
             if r.stroke is not None and r.kind in ("restore", "scrub"):
@@ -258,6 +263,7 @@ def report(total: dict[str, dict[str, list[float]]], who: str = "") -> None:
     print(row("  peer: live match_curves alone", c["live_match_alone"]))
     print(row("select-drag sample (DragSolver, warm start)", c["drag"]))
     print(row("  peer: same, unconstrained", u["drag"]))
+    print(row("select-drag release (settle, history entry)", c["release"]))
     print(row("chain scrub sample (blend + restore)", c["scrub"]))
     print(row("  peer: same, unconstrained", u["scrub"]))
     print(row("canvas stroke: new bookmark or chain", c["bookmark"]))
