@@ -161,33 +161,24 @@ def claimed_stretch(
 ) -> np.ndarray:
     """(count, 3) [m] points spread evenly by arc length over the stretch of `solved`
     (k, 3) between the `claimed` vertices (a contiguous run, wrapping on a closed curve);
-    the claimed vertices themselves when no segment joins two of them.
+    the claimed vertices themselves when they span no length.
 
     By vertices, a rig curve of 4 points overhanging a stroke's ends by a few centimetres
     would count its two end vertices as half the curve, and a correspondence that slides
     the curve along a straight stroke (claiming less of it) would win on that alone."""
-    k = solved.shape[0]
-    vertices: np.ndarray = solved[claimed]
-    inside = np.zeros(k, dtype=bool)
+    inside = np.zeros(solved.shape[0], dtype=bool)
     inside[claimed] = True
-    first = np.arange(k if closed else k - 1)
-    first = first[inside[first] & inside[(first + 1) % k]]
-    if closed and not inside.all():  # in order along the run, across the seam
+    order = np.flatnonzero(inside)
+    if closed and inside.all():  # once round the loop
+        order = np.append(order, order[0])
+    elif closed:  # the run in order from where it begins, across the seam
         begins = np.flatnonzero(inside & ~np.roll(inside, 1))
-        first = first[np.argsort((first - begins[0]) % k, kind="stable")]
-    if first.size == 0:
+        order = np.roll(order, -int(np.searchsorted(order, begins[0])))
+    run = solved[order]
+    if run.shape[0] < 2 or polyline_length(run) <= 0.0:
+        vertices: np.ndarray = solved[claimed]
         return vertices
-    start, end = solved[first], solved[(first + 1) % k]
-    lengths = np.linalg.norm(end - start, axis=1)
-    total = float(lengths.sum())
-    if total <= 0.0:
-        return vertices
-    cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
-    at = np.linspace(0.0, total, count)
-    seg = np.clip(np.searchsorted(cumulative, at, side="right") - 1, 0, first.size - 1)
-    frac = np.clip((at - cumulative[seg]) / np.maximum(lengths[seg], 1e-12), 0.0, 1.0)
-    stretch: np.ndarray = start[seg] + frac[:, None] * (end[seg] - start[seg])
-    return stretch
+    return resample_by_count(run, count)
 
 
 def _floats(points: np.ndarray) -> np.ndarray:

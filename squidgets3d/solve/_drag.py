@@ -94,19 +94,18 @@ class DragSolver:
     def update(self, targets: npt.ArrayLike) -> SolveResult:
         """One frame: targets (k, 3) [m] for the dragged points; warm start from `q`."""
         self._lin.p = self.problem.with_targets(targets)
-        start = self._last if self._last is not None else self.q
-        result, self._last, radius = iterate(
-            self._lin, start, max_iters=self.iters_per_update, tol=self.tol, radius=self._radius
-        )
-        self._radius = max(radius, MIN_CARRIED_RADIUS)
-        self.q = np.array(result.q)
         self.frames += 1
-        return result
+        return self._iterate(self.iters_per_update)
 
     def settle(self, max_iters: int) -> SolveResult:
         """The last frame's targets solved on, up to `max_iters` more steps, until the solve
         stops: where the drag ends (one step a frame trails a moving hand; once the hand
         lets go there is time to land). Before any frame, the start pose held."""
+        return self._iterate(max_iters)
+
+    def _iterate(self, max_iters: int) -> SolveResult:
+        """Up to `max_iters` steps on the current targets from the last frame's point (the
+        start pose before the first), carrying the trust box on."""
         start = self._last if self._last is not None else self.q
         result, self._last, radius = iterate(
             self._lin, start, max_iters=max_iters, tol=self.tol, radius=self._radius

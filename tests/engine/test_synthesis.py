@@ -125,9 +125,8 @@ def test_the_claimed_stretch_runs_between_the_claimed_vertices(closed: bool) -> 
     claimed = np.array([0, 1, 10, 11]) if closed else np.array([3, 4, 5])
     stretch = claimed_stretch(curve, closed, claimed, 25)
     assert stretch.shape == (25, 3)
-    ends = {tuple(np.round(stretch[0], 12)), tuple(np.round(stretch[-1], 12))}
-    want = (10, 1) if closed else (3, 5)
-    assert ends == {tuple(np.round(curve[i], 12)) for i in want}
+    first, last = (10, 1) if closed else (3, 5)
+    assert np.allclose(stretch[[0, -1]], curve[[first, last]], rtol=0.0, atol=1e-12)
     steps = np.linalg.norm(np.diff(stretch, axis=0), axis=1)
     assert np.allclose(steps, steps.mean(), rtol=1e-9, atol=1e-12)  # even by arc length
     single = claimed_stretch(curve, closed, np.array([7]), 25)
