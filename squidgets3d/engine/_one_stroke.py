@@ -24,6 +24,7 @@ from squidgets3d.engine._synthesis import (
     hypothesis_targets,
     plausible_candidates,
     reaches,
+    scene_motion,
     synthesis_rank,
     synthesis_score,
 )
@@ -55,7 +56,8 @@ SAME_EDIT = 1e-3
 class Trial:
     """One solved correspondence hypothesis of a candidate curve: `label` ("matched",
     "spread", "refined"), the match (curve index and point pairs), the vertices moved and
-    their targets (v, 3) [m], the solve's outcome and the score [m]."""
+    their targets (v, 3) [m], the solve's outcome, the score [m] and how much of the scene
+    the edit moves (`scene_motion`, m)."""
 
     label: str
     match: CurveMatch
@@ -63,11 +65,12 @@ class Trial:
     targets: np.ndarray
     outcome: EditOutcome
     score: float
+    motion: float = 0.0
 
 
 def rank(t: Trial) -> tuple[float, int]:
     """What the choice minimises (then the curve index, for determinism)."""
-    return (synthesis_rank(t.score, t.match.coverage), t.match.index)
+    return (synthesis_rank(t.score, t.match.coverage, t.motion), t.match.index)
 
 
 def likeliest(trials: list[Trial]) -> Trial:
@@ -134,6 +137,10 @@ class OneStrokeSearch:
         self.trial_iters = int(trial_iters)
         self._scratch = scratch
         self._before = scene.data.qpos.copy()
+        # the bodies an edit can move (not welded to the world) and where they are now
+        self._movable = np.flatnonzero(scene.model.body_weldid != 0)
+        self._at(self._before)
+        self._placed = scratch.xpos[self._movable].copy()
         self._closed = [c.closed for c in self.curves]
         self._bodies = [frozenset(int(b) for b in c.bodies) for c in self.curves]
 
@@ -323,7 +330,8 @@ class OneStrokeSearch:
         score = synthesis_score(
             curve.world_points(self._scratch), curve.closed, vertices, points, worst
         )
-        return Trial(label, m, vertices, targets, outcome, score)
+        motion = scene_motion(self._placed, self._scratch.xpos[self._movable])
+        return Trial(label, m, vertices, targets, outcome, score, motion)
 
     def _at(self, qpos: np.ndarray) -> None:
         self._scratch.qpos[:] = qpos

@@ -44,11 +44,15 @@ class AlternateMatch:
 
 @dataclass(frozen=True, kw_only=True)
 class AlternateEdit:
-    """A next-best distinct one-stroke edit: a curve (by name) and its score [m] (the solved
-    curve's distance to the stroke; lower is better)."""
+    """A next-best distinct one-stroke edit: a curve (by name), its score [m] (the solved
+    curve's distance to the stroke; lower is better), how much of the scene it moves [m]
+    (`scene_motion`) and its rank [m] (what the choice minimised: score plus the costs of
+    coverage and motion, `synthesis_rank`)."""
 
     curve: str
     score: float
+    motion: float = 0.0
+    rank: float = 0.0
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -80,8 +84,11 @@ class SelectionReport:
     attributes: the same set by the scene's names (`SquidgetCurve.attributes`: groups);
     hypothesis: the correspondence used ("matched", "forward", "reverse"); score: [m] the
     solved curve's distance to the stroke (lower is better); coverage: share of the curve
-    the correspondence claims; vertices (v,) and targets (v, 3) [m]: what the solve moved
-    where; alternatives: the next-best distinct edits (`AlternateEdit`), best first;
+    the correspondence claims; motion: [m] the RMS displacement of the scene's movable
+    bodies (`scene_motion`); rank: [m] what the choice minimised (`synthesis_rank`: score
+    plus the costs of coverage and motion); vertices (v,) and targets (v, 3) [m]: what the
+    solve moved where; alternatives: the next-best distinct edits (`AlternateEdit`), best
+    first (by rank);
     blocked_by: on a stroke that selected nothing, the enabled constraints without which
     the nearest edit (this one) would have reached the stroke (e.g. "planted_feet").
     """
@@ -96,6 +103,8 @@ class SelectionReport:
     targets: np.ndarray = field(repr=False)
     alternatives: tuple[AlternateEdit, ...] = ()
     blocked_by: tuple[str, ...] = ()
+    motion: float = 0.0
+    rank: float = 0.0
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -157,6 +166,8 @@ def _selection_key(s: SelectionReport | None) -> object:
         s.hypothesis,
         s.score,
         s.coverage,
+        s.motion,
+        s.rank,
         s.alternatives,
         s.blocked_by,
         s.vertices.tolist(),

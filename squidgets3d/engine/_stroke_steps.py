@@ -13,7 +13,13 @@ import numpy as np
 
 from squidgets3d.bookmarks import board_item
 from squidgets3d.engine._bookmark_steps import BookmarkSteps
-from squidgets3d.engine._one_stroke import OneStrokeSearch, Trial, distinct_edits, likeliest
+from squidgets3d.engine._one_stroke import (
+    OneStrokeSearch,
+    Trial,
+    distinct_edits,
+    likeliest,
+    rank,
+)
 from squidgets3d.engine._records import AlternateEdit, EditKind, EditRecord, SelectionReport
 from squidgets3d.engine._selection import Selection, click_match, subsample
 from squidgets3d.engine._stroke import Stroke
@@ -187,10 +193,18 @@ class StrokeSteps:
             hypothesis=best.label,
             score=best.score,
             coverage=best.match.coverage,
+            motion=best.motion,
+            rank=rank(best)[0],
             vertices=best.vertices,
             targets=best.targets,
             alternatives=tuple(
-                AlternateEdit(curve=curves[a.match.index].name, score=a.score) for a in alternates
+                AlternateEdit(
+                    curve=curves[a.match.index].name,
+                    score=a.score,
+                    motion=a.motion,
+                    rank=rank(a)[0],
+                )
+                for a in alternates
             ),
         )
 

@@ -22,9 +22,9 @@ The score (`synthesis_score`, metres): the mean of the stroke's distance to the 
 (is the stroke explained?) and the claimed stretch's distance to the stroke (does the
 claimed part lie on it?), plus the worst constraint violation. Both are means over points
 spread evenly by arc length, so a curve of 4 vertices is judged as one of 40 would be. The
-choice minimises the score plus a small cost for the part of the curve left out
-(`synthesis_rank`). A stroke is rejected only when no hypothesis gets near it (`reaches`),
-relative to the stroke's size.
+choice minimises the score plus small costs for the part of the curve left out and for how
+much of the scene the edit moves (`synthesis_rank`, `scene_motion`). A stroke is rejected
+only when no hypothesis gets near it (`reaches`), relative to the stroke's size.
 """
 
 from __future__ import annotations
@@ -60,6 +60,17 @@ ENERGY_SPREAD = 3.0
 # 62 %; on the partial strokes the fit stays 43 % (the exact pick drops from 82 to 71 %:
 # a shorter piece of the same body, the same pose).
 COVERAGE_PENALTY = 0.01
+# What moving the scene costs in the choice, per metre of RMS body displacement (`scene_motion`):
+# of two edits that explain the stroke about equally, the one that moves less of the scene
+# is the one meant. A hand gripping the axe: its crease's edit moves one arm, the axe
+# outline's edit swings the axe (a free body, so any of its pieces can be bent onto a short
+# stroke, and it fits the stroke's noise better) and both arms with it. bench_one_stroke,
+# 16 trials per scene and band, chosen among the solved trials of seeds 1 and 2 and held
+# out on seeds 0, 3, 4 and 5 (group / exact / fit < 20 mm, at 0 -> 0.1): seeds 1+2 96.5 /
+# 87.5 / 66.0 -> 97.3 / 87.5 / 65.6; seed 0 93.8 / 84.4 / 64.1 -> 96.9 / 87.5 / 66.4; seed
+# 3 98.4 / 88.3 / 60.2 -> 99.2 / 91.4 / 62.5. Twice as much (0.2) lets a short fit lose
+# to a lazy one (fit 66.0 -> 62.9 % on seeds 1+2).
+MOTION_COST = 0.1
 # A stroke is reached when the best solved curve lies, on average, within this share of
 # the stroke's length of it (and never needs to be closer than REACH_FLOOR [m]): mid-air
 # strokes of a curve that was reached lie about 1-2 cm off it (depth offset, size error);
@@ -188,11 +199,21 @@ def _floats(points: np.ndarray) -> np.ndarray:
     return floats
 
 
-def synthesis_rank(score: float, coverage: float) -> float:
+def synthesis_rank(score: float, coverage: float, motion: float = 0.0) -> float:
     """[m] what the choice minimises: the score, plus COVERAGE_PENALTY for the share of the
     curve the correspondence leaves out (an edit that accounts for all of a curve explains
-    the stroke better than one that moves only part of a longer one onto it)."""
-    return score + COVERAGE_PENALTY * (1.0 - min(max(coverage, 0.0), 1.0))
+    the stroke better than one that moves only part of a longer one onto it), plus
+    MOTION_COST times the edit's `scene_motion` [m]."""
+    left_out = 1.0 - min(max(coverage, 0.0), 1.0)
+    return score + COVERAGE_PENALTY * left_out + MOTION_COST * max(motion, 0.0)
+
+
+def scene_motion(before: np.ndarray, after: np.ndarray) -> float:
+    """[m] how much of the scene an edit moves: the RMS displacement of the bodies that can
+    move, from `before` (b, 3) [m] to `after` (b, 3) [m] (their positions). 0 for none."""
+    if before.shape[0] == 0:
+        return 0.0
+    return float(np.sqrt(np.mean(np.sum((after - before) ** 2, axis=1))))
 
 
 def reaches(score: float, stroke: np.ndarray) -> bool:

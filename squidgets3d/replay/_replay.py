@@ -186,7 +186,12 @@ def _selection_entry(sel: SelectionReport) -> dict[str, Any]:
         "hypothesis": sel.hypothesis,
         "score": sel.score,
         "coverage": sel.coverage,
-        "alternatives": [{"curve": a.curve, "score": a.score} for a in sel.alternatives],
+        "motion": sel.motion,
+        "rank": sel.rank,
+        "alternatives": [
+            {"curve": a.curve, "score": a.score, "motion": a.motion, "rank": a.rank}
+            for a in sel.alternatives
+        ],
         "blocked_by": list(sel.blocked_by),
     }
 

@@ -81,3 +81,36 @@ def test_when_nothing_reaches_every_match_has_been_solved() -> None:
     assert trials and not reaches(trials[0].score, far)
     assert {t.match.index for t in trials} == {m.index for m in pool}
     assert all(t.outcome.status != "max_iters" for t in trials)
+
+
+def test_each_trial_knows_how_much_of_the_scene_its_edit_moves() -> None:
+    """A trial's motion is the RMS displacement of the bodies not welded to the world
+    (the stump and the log stay out of it) between the pose before the stroke and the
+    trial's solved pose, as MuJoCo's kinematics place them; the lifted handle's edit moves
+    the axe 20 cm and the arms with it."""
+    session, stroke = lifted_handle()
+    ws = session.ws
+    model = ws.scene.model
+    pool = ws.match(stroke, "one_stroke", top_k=12, max_energy=math.inf)
+    trials = search_of(session, candidates=3).trials(stroke, pool)
+
+    movable = [b for b in range(model.nbody) if model.body_weldid[b] != 0]
+    assert {model.body(b).name for b in range(1, model.nbody)} - {
+        model.body(b).name for b in movable
+    } == {"stump", "log"}
+    data = mujoco.MjData(model)
+    data.qpos[:] = ws.scene.data.qpos
+    mujoco.mj_kinematics(model, data)
+    before = data.xpos[movable].copy()
+    for t in trials:
+        data.qpos[:] = t.outcome.qpos
+        mujoco.mj_kinematics(model, data)
+        shift = np.linalg.norm(data.xpos[movable] - before, axis=1)
+        assert math.isclose(t.motion, math.sqrt(float(np.mean(shift**2))), rel_tol=1e-9)
+    best = trials[0]
+    assert ws.curves[best.match.index].name == "rig:axe_handle"
+    axe = model.body("axe").id
+    data.qpos[:] = best.outcome.qpos
+    mujoco.mj_kinematics(model, data)
+    assert np.linalg.norm(data.xpos[axe] - ws.scene.data.xpos[axe]) > 0.15
+    assert 0.05 < best.motion < 0.2

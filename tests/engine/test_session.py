@@ -8,6 +8,7 @@ each edit can be checked end to end: the curve lands on the stroke, the grips ho
 
 from __future__ import annotations
 
+import math
 from functools import cache
 from pathlib import Path
 
@@ -22,6 +23,7 @@ from squidgets3d.engine import (
     Session,
     visible_curves,
 )
+from squidgets3d.engine._synthesis import synthesis_rank
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
 from squidgets3d.solve import solve_curve_fit
@@ -115,8 +117,11 @@ def test_one_stroke_selects_and_fits() -> None:
     names = [a.curve for a in sel.alternatives]
     assert names == [a.curve for a in record.alternates][: len(names)]
     assert "rig:axe_handle" not in names and len(set(names)) == len(names)
-    scores = [a.score for a in sel.alternatives]
-    assert scores == sorted(scores) and all(score > sel.score for score in scores)
+    # best first by rank: the score plus the costs of coverage and of moving the scene
+    ranks = [a.rank for a in sel.alternatives]
+    assert ranks == sorted(ranks) and all(r > sel.rank for r in ranks)
+    assert math.isclose(sel.rank, synthesis_rank(sel.score, sel.coverage, sel.motion))
+    assert 0.0 < sel.motion < 1.0 and all(a.motion > 0.0 for a in sel.alternatives)
     assert record.alternates  # next candidate has somewhere to go (unsolved matches too)
 
 

@@ -14,11 +14,13 @@ from scipy.spatial.transform import Rotation
 from squidgets3d import match_curves
 from squidgets3d.engine._synthesis import (
     COVERAGE_PENALTY,
+    MOTION_COST,
     REACH_FLOOR,
     REACH_SHARE,
     claimed_stretch,
     correspondence_hypotheses,
     reaches,
+    scene_motion,
     synthesis_rank,
     synthesis_score,
 )
@@ -184,3 +186,46 @@ def test_the_rank_adds_at_most_the_coverage_penalty(score: float, coverage: floa
     ranked = synthesis_rank(score, coverage)
     assert score <= ranked <= score + COVERAGE_PENALTY
     assert synthesis_rank(score, 1.0) == score
+
+
+@given(
+    score=st.floats(0.0, 0.2),
+    coverage=st.floats(0.0, 1.0),
+    motion=st.floats(0.0, 1.0),
+    more=st.floats(1e-4, 1.0),
+)
+def test_of_two_edits_that_fit_alike_the_one_moving_less_ranks_first(
+    score: float, coverage: float, motion: float, more: float
+) -> None:
+    """The rank adds MOTION_COST per metre of scene motion: equal fits and coverage, the
+    edit moving the scene `more` metres further ranks behind by exactly that cost."""
+    lazy = synthesis_rank(score, coverage, motion)
+    busy = synthesis_rank(score, coverage, motion + more)
+    assert math.isclose(busy - lazy, MOTION_COST * more, rel_tol=1e-9, abs_tol=1e-12)
+    assert math.isclose(lazy - synthesis_rank(score, coverage), MOTION_COST * motion, abs_tol=1e-12)
+
+
+def test_a_closer_fit_still_beats_moving_less() -> None:
+    """The motion cost breaks near-ties only: 5 mm nearer the stroke outweighs moving the
+    scene 3 cm less (0.1 x 3 cm = 3 mm)."""
+    near_but_busy = synthesis_rank(0.004, 1.0, 0.05)
+    far_but_lazy = synthesis_rank(0.009, 1.0, 0.02)
+    assert near_but_busy < far_but_lazy
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), bodies=st.integers(1, 30))
+def test_scene_motion_is_the_rms_body_displacement_in_any_frame(seed: int, bodies: int) -> None:
+    """Translating every body by v moves the scene |v|; a rigid change of frame applied to
+    both poses changes nothing; the motion is the RMS of the displacements."""
+    rng = np.random.default_rng(seed)
+    before = rng.uniform(-1.0, 1.0, (bodies, 3))
+    v = rng.normal(size=3) * 0.1
+    assert math.isclose(scene_motion(before, before + v), float(np.linalg.norm(v)), rel_tol=1e-9)
+    after = before + rng.normal(size=(bodies, 3)) * 0.05
+    rms = math.sqrt(float(np.mean(np.sum((after - before) ** 2, axis=1))))
+    assert math.isclose(scene_motion(before, after), rms, rel_tol=1e-12)
+    rot, shift = rigid(seed)
+    moved = scene_motion(before @ rot.T + shift, after @ rot.T + shift)
+    assert math.isclose(moved, rms, rel_tol=1e-9, abs_tol=1e-15)
+    assert scene_motion(before[:0], after[:0]) == 0.0
