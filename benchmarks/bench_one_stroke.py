@@ -12,8 +12,10 @@ strokes, through the same engine and solve:
 - `session`: the engine as a user runs it (every curve the viewer sees, selection and edit);
 - `nearest`: the curve nearest to the stroke (mean closest-point distance), then the edit;
 - `oracle`: handed the intended curve (isolates the solve and the correspondence);
-  it runs a second time on the same path drawn without noise, so the report shows what
-  the stroke noise alone costs (`clean.fit`; whole-curve and partial strokes apart).
+  it runs again on the same path drawn without noise (`clean.fit`), without the depth
+  offset (`no_depth_offset.fit`) and without the size error (`no_size.fit`), so the report
+  shows what the stroke noise, and each of those two errors, costs (whole-curve and
+  partial strokes apart).
 Per trial: the group moved (the picked curve has the intended curve's attribute set), the
 exact curve, fit (RMS of the intended curve's points to where they were meant, < 20 mm is a
 success), constraint violations (m, and rad with every joint range, declared or not) and the
@@ -144,7 +146,8 @@ def evaluate(scene: scenes.Scene, q0: np.ndarray, trial: EditTrial) -> dict:
     }
     outcomes = {m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS}
     row = {**_row(trial, outcomes), "exact.fit": exact_target_fit(scene, trial, intended)}
-    row["clean.fit"] = clean_stroke_fit(scene, q0, trial, curves, intended)
+    for key in ABLATIONS:
+        row[f"{key}.fit"] = ablated_fit(scene, q0, trial, curves, intended, key)
     scene.data.qpos[:] = q0
     scene.forward()
     return row
@@ -201,30 +204,50 @@ def _curve_of(session: Session, name: str) -> SquidgetCurve | None:
     return next((c for c in session.curves if c.name == name), None)
 
 
-# The noise model with every error set to zero (`main` sets it from the calibrated one): the
-# clean-stroke oracle draws the trial's very path without noise.
-CLEAN_NOISE: list = []
+# The noise model with parts of it set to zero (`main` sets them from the calibrated one), by
+# the row key of the oracle's fit on the stroke drawn with it: "clean" draws the trial's very
+# path without noise; "no_depth_offset" and "no_size" leave out one error each (every random
+# draw is still taken, so the rest of the stroke is the same).
+ABLATED_NOISE: dict = {}
+ABLATIONS = {
+    "clean": "noise-free",
+    "no_depth_offset": "without the depth offset",
+    "no_size": "without the size error",
+}
 
 
-def clean_stroke_fit(
+def ablated_noise(noise) -> dict:
+    """The models ABLATIONS names, from the calibrated `noise`."""
+    zero = dict.fromkeys(("tremor", "lateral_share", "depth_share", "depth_offset"), 0.0)
+    zero.update(size_sd=0.0, turn_sd=0.0, hook_rate=0.0, duplicate_share=0.0)
+    return {
+        "clean": dataclasses.replace(noise, **zero),
+        "no_depth_offset": dataclasses.replace(noise, depth_offset=0.0),
+        "no_size": dataclasses.replace(noise, size_sd=0.0),
+    }
+
+
+def ablated_fit(
     scene: scenes.Scene,
     q0: np.ndarray,
     trial: EditTrial,
     curves: list[SquidgetCurve],
     intended: SquidgetCurve,
+    key: str,
 ) -> float:
     """[m] the oracle's fit when the same path (the same curve, target, cut or part) is
-    drawn without noise: what the correspondence and the solve miss on a perfect stroke.
-    Beside the noisy oracle, the difference is what the stroke noise alone costs."""
-    if not CLEAN_NOISE:
+    drawn with the noise `ABLATED_NOISE[key]`: on a perfect stroke ("clean"), what the
+    correspondence and the solve miss; beside the noisy oracle, the difference is what the
+    stroke noise (or the one error left out) costs."""
+    if key not in ABLATED_NOISE:
         return float("nan")
-    clean = make_trial(
-        scene, trial.scene, q0, curves, trial.eye, trial.band, CLEAN_NOISE[0], trial.seed
+    redrawn = make_trial(
+        scene, trial.scene, q0, curves, trial.eye, trial.band, ABLATED_NOISE[key], trial.seed
     )
-    if clean is None or clean.intended != trial.intended:
+    if redrawn is None or redrawn.intended != trial.intended:
         return float("nan")
     make = lambda s, t, c=intended: _session(s, t, curves=[c])  # noqa: E731
-    return run_session("oracle", scene, clean, make, _curve_of, intended).fit
+    return run_session("oracle", scene, redrawn, make, _curve_of, intended).fit
 
 
 def exact_target_fit(scene: scenes.Scene, trial: EditTrial, curve: SquidgetCurve) -> float:
@@ -306,20 +329,24 @@ def exact_target(rows: list[dict]) -> str:
 
 
 def noise_free(rows: list[dict]) -> str:
-    """The oracle's fit < 20 mm on noisy against noise-free strokes, whole and partial."""
+    """The oracle's fit < 20 mm on the noisy strokes and on the same strokes drawn without
+    noise, or without one of its errors (ABLATIONS), whole and partial."""
     parts = []
     for label, sel in (
         ("all", rows),
         ("whole curve", [r for r in rows if not r["partial"]]),
         ("40-70 % of it", [r for r in rows if r["partial"]]),
     ):
-        clean = [r["clean.fit"] for r in sel if np.isfinite(r.get("clean.fit", np.nan))]
-        if sel and clean:
-            parts.append(
-                f"{label}: {_success(sel, 'oracle'):.0%} noisy, "
-                f"{np.mean(np.array(clean) < 0.020):.0%} noise-free ({len(clean)} trials)"
-            )
-    return "oracle fit < 20 mm, the stroke with and without noise: " + "; ".join(parts)
+        shares = [f"{_success(sel, 'oracle'):.0%} noisy"] if sel else []
+        for key, name in ABLATIONS.items():
+            fits = [r[f"{key}.fit"] for r in sel if np.isfinite(r.get(f"{key}.fit", np.nan))]
+            if fits:
+                shares.append(f"{np.mean(np.array(fits) < 0.020):.0%} {name}")
+        if len(shares) > 1:
+            parts.append(f"{label}: {', '.join(shares)} ({len(sel)} trials)")
+    return "oracle fit < 20 mm, the stroke with and without (parts of) its noise: " + "; ".join(
+        parts
+    )
 
 
 def latency(rows: list[dict], method: str) -> str:
@@ -366,9 +393,7 @@ def main() -> int:
     warm_up()
     noise = calibrate()
     print(f"noise (CHI 2017 mid-air strokes): {noise.describe()}")
-    zero = dict.fromkeys(("tremor", "lateral_share", "depth_share", "depth_offset"), 0.0)
-    zero.update(size_sd=0.0, turn_sd=0.0, hook_rate=0.0, duplicate_share=0.0)
-    CLEAN_NOISE.append(dataclasses.replace(noise, **zero))
+    ABLATED_NOISE.update(ablated_noise(noise))
     peer = Peer(args.against) if args.against is not None else None
     rows: list[dict] = []
     peer_rows: list[dict] = []
