@@ -46,7 +46,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from matching_trials.baselines import nearest
 from matching_trials.noise import calibrate
 from one_stroke.run import Outcome, run_session
-from one_stroke.trials import SIZE_BANDS, EditTrial, make_trial, plausible_eye, world_points
+from one_stroke.trials import (
+    SIZE_BANDS,
+    EditTrial,
+    make_trial,
+    plausible_eye,
+    redrawn,
+    world_points,
+)
 
 import scenes
 from squidgets3d import Session, SquidgetCurve, visible_curves
@@ -147,7 +154,7 @@ def evaluate(scene: scenes.Scene, q0: np.ndarray, trial: EditTrial) -> dict:
     outcomes = {m: run_session(m, scene, trial, makers[m], _curve_of, intended) for m in METHODS}
     row = {**_row(trial, outcomes), "exact.fit": exact_target_fit(scene, trial, intended)}
     for key in ABLATIONS:
-        row[f"{key}.fit"] = ablated_fit(scene, q0, trial, curves, intended, key)
+        row[f"{key}.fit"] = ablated_fit(scene, trial, intended, key)
     scene.data.qpos[:] = q0
     scene.forward()
     return row
@@ -227,27 +234,17 @@ def ablated_noise(noise) -> dict:
     }
 
 
-def ablated_fit(
-    scene: scenes.Scene,
-    q0: np.ndarray,
-    trial: EditTrial,
-    curves: list[SquidgetCurve],
-    intended: SquidgetCurve,
-    key: str,
-) -> float:
+def ablated_fit(scene: scenes.Scene, trial: EditTrial, intended: SquidgetCurve, key: str) -> float:
     """[m] the oracle's fit when the same path (the same curve, target, cut or part) is
-    drawn with the noise `ABLATED_NOISE[key]`: on a perfect stroke ("clean"), what the
-    correspondence and the solve miss; beside the noisy oracle, the difference is what the
-    stroke noise (or the one error left out) costs."""
+    drawn with the noise `ABLATED_NOISE[key]` from the same random draws (`redrawn`): on a
+    perfect stroke ("clean"), what the correspondence and the solve miss; beside the noisy
+    oracle, the difference is what the stroke noise (or the one error left out) costs."""
     if key not in ABLATED_NOISE:
         return float("nan")
-    redrawn = make_trial(
-        scene, trial.scene, q0, curves, trial.eye, trial.band, ABLATED_NOISE[key], trial.seed
-    )
-    if redrawn is None or redrawn.intended != trial.intended:
-        return float("nan")
     make = lambda s, t, c=intended: _session(s, t, curves=[c])  # noqa: E731
-    return run_session("oracle", scene, redrawn, make, _curve_of, intended).fit
+    return run_session(
+        "oracle", scene, redrawn(trial, ABLATED_NOISE[key]), make, _curve_of, intended
+    ).fit
 
 
 def exact_target_fit(scene: scenes.Scene, trial: EditTrial, curve: SquidgetCurve) -> float:

@@ -20,6 +20,7 @@ change and draws the moved curve as a mid-air stroke:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -56,6 +57,8 @@ class EditTrial:
     move: float  # [m] RMS displacement of the intended curve's points
     eye: np.ndarray
     stroke: np.ndarray
+    path: np.ndarray  # (m, 3) [m] what the stroke traces (the moved curve, cut or in part)
+    draw_state: dict  # the random generator's state the stroke was drawn from (`redrawn`)
     partial: bool = False  # drawn over only part of the curve
 
 
@@ -218,8 +221,8 @@ def make_trial(
             continue
         partial = bool(rng.random() < PARTIAL_SHARE)  # over part of the curve only
         path = _part(target, rng) if partial else _trimmed(target, rng)
-        depth = path.mean(axis=0) - eye
-        stroke = draw_stroke(noise, path, depth, rng)
+        draw_state = rng.bit_generator.state
+        stroke = draw_stroke(noise, path, path.mean(axis=0) - eye, rng)
         return EditTrial(
             scene=name,
             seed=seed,
@@ -232,6 +235,17 @@ def make_trial(
             move=move,
             eye=eye,
             stroke=stroke,
+            path=path,
+            draw_state=draw_state,
             partial=partial,
         )
     return None
+
+
+def redrawn(trial: EditTrial, noise: NoiseModel) -> EditTrial:
+    """The trial with its path drawn again with `noise`, from the same random draws: a
+    model with an error set to zero leaves the rest of the stroke as it was."""
+    rng = np.random.default_rng()
+    rng.bit_generator.state = trial.draw_state
+    stroke = draw_stroke(noise, trial.path, trial.path.mean(axis=0) - trial.eye, rng)
+    return dataclasses.replace(trial, stroke=stroke)
