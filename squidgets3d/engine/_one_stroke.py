@@ -65,7 +65,7 @@ class Trial:
     targets: np.ndarray
     outcome: EditOutcome
     score: float
-    motion: float = 0.0
+    motion: float
 
 
 def rank(t: Trial) -> tuple[float, int]:

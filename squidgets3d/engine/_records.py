@@ -51,8 +51,8 @@ class AlternateEdit:
 
     curve: str
     score: float
-    motion: float = 0.0
-    rank: float = 0.0
+    motion: float
+    rank: float
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -99,12 +99,12 @@ class SelectionReport:
     hypothesis: str
     score: float
     coverage: float
+    motion: float
+    rank: float
     vertices: np.ndarray = field(repr=False)
     targets: np.ndarray = field(repr=False)
     alternatives: tuple[AlternateEdit, ...] = ()
     blocked_by: tuple[str, ...] = ()
-    motion: float = 0.0
-    rank: float = 0.0
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
