@@ -53,7 +53,7 @@ CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalise
 # clearance (non-penetration keeps 0.1 mm) and of every constraint's tolerance.
 INEQUALITY_SLACK = 1e-6
 PROJECTION_ITERS = 10
-CORRECTION_ITERS = 2
+CORRECTION_ITERS = 3  # of each kind of correction step in `_correct`
 RANK_RTOL = 1e-4
 TINY_RESIDUAL = 1e-9  # [m or rad] far below every tolerance: no row reduction to judge it
 CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows to RANK_RTOL
@@ -239,7 +239,8 @@ class Linearizer:
         ] = [(c, *_limit_bounds(c, self.ws, self.dofs)) for c in active_limits]
         self._unbounded = (np.full(self.dofs.size, -np.inf), np.full(self.dofs.size, np.inf))
         self._jac = np.zeros((3 * len(self.bodies), self.ws.nv))  # mj_jac writes row blocks
-        self.metric = np.eye(self.dofs.size)  # Cholesky factor of the last step's Hessian
+        self.hessian = np.eye(self.dofs.size)  # the last step's Hessian
+        self.metric = np.eye(self.dofs.size)  # its Cholesky factor
         self.predicted = 0.0  # the last step's model decrease
         self._row_weight = np.repeat(self.sqrt_w, 3)[:, None]
         self.limits = [c for c in problem.bound.constraints if isinstance(c, JointLimits)]
@@ -277,18 +278,8 @@ class Linearizer:
             r = _stack(r_rows, 0)
             a = _stack(a_rows, dofs.size)
         penalty = float(np.maximum(np.abs(r) - CORRECTION_TOL, 0.0).sum()) if r.size else 0.0
-        lower = self._unbounded[0].copy()
-        upper = self._unbounded[1].copy()
-        limit_violation = 0.0
-        for limits, lo_rows, lo_cols, hi_rows, hi_cols in self._limit_rows:
-            margin = limits.compute_margin(ws)
-            lo, hi = margin[lo_rows], margin[hi_rows]
-            lower[lo_cols] = np.maximum(lower[lo_cols], -lo)  # q + dq >= lo
-            upper[hi_cols] = np.minimum(upper[hi_cols], hi)  # q + dq <= hi
-            worst = -min(float(lo.min(initial=np.inf)), float(hi.min(initial=np.inf)))
-            if worst > 0.0:
-                limit_violation = max(limit_violation, worst)
-                penalty += float(np.maximum(-lo, 0.0).sum() + np.maximum(-hi, 0.0).sum())
+        lower, upper, limit_violation, limit_penalty = self.limit_box()
+        penalty += limit_penalty
         for ineq in self.inequalities:
             qp_rows = ineq.compute_qp_inequalities(ws)
             g_rows.append(qp_rows.G[:, dofs])
@@ -320,6 +311,23 @@ class Linearizer:
             merit,
             self.hint,
         )
+
+    def limit_box(self) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """The joint limits at the workspace's pose as bounds on dq (lower <= dq <=
+        upper), their largest violation and the sum of violations (for the penalty)."""
+        lower = self._unbounded[0].copy()
+        upper = self._unbounded[1].copy()
+        violation = penalty = 0.0
+        for limits, lo_rows, lo_cols, hi_rows, hi_cols in self._limit_rows:
+            margin = limits.compute_margin(self.ws)
+            lo, hi = margin[lo_rows], margin[hi_rows]
+            lower[lo_cols] = np.maximum(lower[lo_cols], -lo)  # q + dq >= lo
+            upper[hi_cols] = np.minimum(upper[hi_cols], hi)  # q + dq <= hi
+            worst = -min(float(lo.min(initial=np.inf)), float(hi.min(initial=np.inf)))
+            if worst > 0.0:
+                violation = max(violation, worst)
+                penalty += float(np.maximum(-lo, 0.0).sum() + np.maximum(-hi, 0.0).sum())
+        return lower, upper, violation, penalty
 
     def residuals(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """Equality residuals (m,) and rows (m, a) at q, and the worst inequality
@@ -360,7 +368,8 @@ class Linearizer:
         hess.flat[:: hess.shape[0] + 1] += lam + DAMPING
         grad = pt.jf.T @ pt.e + lam * pt.pull
         lower, upper, g, h = pt.box(radius)
-        self.metric, _ = lapack.dpotrf(hess, lower=1, clean=1)  # for `_correct`
+        self.hessian = hess  # for `_correct`, with its Cholesky factor
+        self.metric, _ = lapack.dpotrf(hess, lower=1, clean=1)
         dq, status = solve_step(hess, grad, pt.a, pt.b, g, h, lower, upper)
         # the model's decrease of fit + pull for this step
         self.predicted = -float(grad @ dq + 0.5 * dq @ hess @ dq) if dq is not None else 0.0
@@ -397,15 +406,47 @@ def _solve_gram(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.linalg.solve(reg, rhs)
 
 
+def _min_norm(metric: np.ndarray, a: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """The smallest dq in the metric H = metric metric' (its Cholesky factor) with
+    r + a dq = 0: H^-1 a' (a H^-1 a')^-1 (-r)."""
+    x, _ = lapack.dpotrs(metric, a.T, lower=1)  # H^-1 a'
+    out: np.ndarray = x @ _solve_gram(a @ x, -r)
+    return out
+
+
+def _bounded_correction(
+    hessian: np.ndarray,
+    metric: np.ndarray,
+    a: np.ndarray,
+    r: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    hint: _ReduceHint | None = None,
+) -> np.ndarray:
+    """`_min_norm` kept within lower <= dq <= upper (the joint limits): the same
+    smallest step in H (`metric` its Cholesky factor), solved as a QP on the residual rows
+    alone when the plain step crosses a bound. Clipped at a limit in `integrate`, the plain
+    step leaves the equalities open, and they then cost projection QPs at the trial, each
+    a full linearisation."""
+    dq = _min_norm(metric, a, r)
+    if np.all(dq >= lower) and np.all(dq <= upper):
+        return dq
+    rows, rhs = _reduce(a, r, hint)[:2]
+    none = np.zeros((0, dq.size))
+    bounded, _ = solve_step(hessian, np.zeros(dq.size), rows, rhs, none, none[:, 0], lower, upper)
+    return dq if bounded is None else bounded
+
+
 def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
     """Second-order correction of the trial pose q: the step's equality rows are only
     first-order exact, so the trial is moved back onto the equalities by (regularised)
     minimum-norm steps on the constraint rows at the trial (at most CORRECTION_ITERS),
     so the merit judges the step and not its curvature error (the Maratos effect). Each
     costs the kinematics and the constraint rows only; the corrected pose is then
-    linearised once. If an inequality other than a joint limit (clipped) is violated, or
-    the steps did not close the equalities (a clipped joint limit), the correction
-    continues with projection QPs (which keep every inequality row)."""
+    linearised once. The steps keep to the joint limits (`_bounded_correction`). If an
+    inequality other than a joint limit is violated, or the steps did not close the
+    equalities (the limits in the way, or the rows too curved), the correction continues
+    with projection QPs at the trial (which keep every inequality row)."""
     updated = False  # whether the workspace is at q
     for _ in range(CORRECTION_ITERS):
         r, a, worst = lin.residuals(q)
@@ -416,9 +457,9 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
             break
         # smallest step in the step's own metric H (the fit's Gauss-Newton Hessian): the
         # correction moves what the fit cares least about (the arms, not the axe the
-        # curve is on)
-        x, _ = lapack.dpotrs(lin.metric, a.T, lower=1)  # H^-1 a'
-        dq = x @ _solve_gram(a @ x, -r)
+        # curve is on); joints it would push past a limit are held there
+        lower, upper = lin.limit_box()[:2]
+        dq = _bounded_correction(lin.hessian, lin.metric, a, r, lower, upper, lin.hint)
         step = float(np.max(np.abs(dq)))
         if step > radius:
             dq *= radius / step
@@ -426,7 +467,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
         updated = False
     pt = lin.at(q, updated=updated)
     if pt.inequality_violation > INEQUALITY_SLACK or not pt.equalities_within(CORRECTION_TOL):
-        pt = _correct_qp(lin, pt, radius)  # blocked by a limit, or an inequality violated
+        pt = _correct_qp(lin, pt, radius)  # still open, or an inequality violated
     return pt
 
 
