@@ -10,7 +10,7 @@ rest before giving up. It never changes the scene's pose. The
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, replace
 
 import mujoco
@@ -47,6 +47,10 @@ FINALISTS = 2
 # Iterations of the trial solves that rank candidate edits (most solves converge in 2-8;
 # the winner is then solved to convergence).
 TRIAL_ITERS = 3
+# Matches beyond the pool solved before a stroke is rejected, best first: a long move leaves
+# the curve meant far from where it is drawn, and curves nearer the stroke can fill the pool
+# (bench_one_stroke seed 0: a hand moved 10-25 cm whose outline was not among the 12 best).
+WIDER_POOL = 12
 # Two edits whose poses differ by less than this [rad or m per joint value] are the same
 # edit: the second is no alternative to the first.
 SAME_EDIT = 1e-3
@@ -71,6 +75,14 @@ class Trial:
 def rank(t: Trial) -> tuple[float, int]:
     """What the choice minimises (then the curve index, for determinism)."""
     return (synthesis_rank(t.score, t.match.coverage, t.motion), t.match.index)
+
+
+def chosen_first(trials: list[Trial], points: np.ndarray) -> list[Trial]:
+    """`trials` in the order the choice takes them: the edits whose solved curve reaches
+    the stroke `points` (n, 3) [m] first, each part by `rank`. A stroke is rejected only
+    when no edit reaches it, so one that does is never passed over for one that does not,
+    however much less the other moves the scene."""
+    return sorted(trials, key=lambda t: (not reaches(t.score, points), rank(t)))
 
 
 def likeliest(trials: list[Trial]) -> Trial:
@@ -113,8 +125,9 @@ def _rebased(m: CurveMatch, world: np.ndarray, closed: bool) -> CurveMatch:
 
 class OneStrokeSearch:
     """Candidate one-stroke edits of `curves` at the scene's current pose, solved by
-    `editor` with `disabled` constraints off; `eye` [m] as the matcher uses it;
-    `scratch` an MjData of the scene's model for the kinematics of trial poses."""
+    `editor` with `disabled` constraints off; `eye` [m] and `weights` (default: the
+    one-stroke preset's) as the pool was matched with; `scratch` an MjData of the scene's
+    model for the kinematics of trial poses."""
 
     def __init__(
         self,
@@ -125,10 +138,12 @@ class OneStrokeSearch:
         disabled: frozenset[str],
         eye: np.ndarray | None,
         scratch: mujoco.MjData,
+        weights: MatchWeights | None = None,
         candidates: int = SYNTHESIS_CANDIDATES,
         trial_iters: int = TRIAL_ITERS,
     ) -> None:
         self.scene = scene
+        self.weights = MatchWeights.preset("one_stroke") if weights is None else weights
         self.curves = list(curves)
         self.editor = editor
         self.disabled = disabled
@@ -145,8 +160,9 @@ class OneStrokeSearch:
         self._bodies = [frozenset(int(b) for b in c.bodies) for c in self.curves]
 
     def trials(self, points: np.ndarray, pool: list[CurveMatch]) -> list[Trial]:
-        """Every trial, best first (the first is finished and refined). points: (n, 3) [m]
-        the stroke; pool: matches of it at the current pose, best first."""
+        """Every trial, best first (`chosen_first`; the first is finished and refined).
+        points: (n, 3) [m] the stroke; pool: matches of it at the current pose, best
+        first."""
         trials: list[Trial] = []
         editable = [m for m in pool if self.curves[m.index].kind != "bookmark"]
         for m in plausible_candidates(editable, self.candidates):
@@ -161,10 +177,10 @@ class OneStrokeSearch:
             finalist = i < FINALISTS or reaches(t.score, points)
             if finalist and t.outcome.status == "max_iters":
                 trials[i] = self._finished(t, points)
-        trials.sort(key=rank)
+        trials = chosen_first(trials, points)
         self._refine_best(trials, points)
         if not trials or not reaches(trials[0].score, points):
-            trials = self._before_rejecting(trials, points, editable)
+            trials = chosen_first(self._before_rejecting(trials, points, editable), points)
             self._refine_best(trials, points)
         return trials
 
@@ -179,7 +195,8 @@ class OneStrokeSearch:
         self, trials: list[Trial], points: np.ndarray, editable: list[CurveMatch]
     ) -> list[Trial]:
         """When no trial reaches the stroke: the trials still closing in, finished best
-        first, then the matches not tried yet (any energy, best first), until one reaches.
+        first, then the matches not tried yet (any energy, best first), then the best
+        WIDER_POOL matches of the curves the pool left out, until one reaches.
 
         A trial stopped at its iteration limit has not said how close its curve gets (a
         long move's often ranks low after a few steps and lands within millimetres when
@@ -192,7 +209,7 @@ class OneStrokeSearch:
                 if reaches(out[i].score, points):
                     return sorted(out, key=rank)
         tried = {t.match.index for t in out}
-        for m in editable:
+        for m in self._untried(points, editable):
             if m.index in tried:
                 continue
             for t in self._hypotheses(m, points):
@@ -201,6 +218,26 @@ class OneStrokeSearch:
                 if reaches(done.score, points):
                     return sorted(out, key=rank)
         return sorted(out, key=rank)
+
+    def _untried(self, points: np.ndarray, editable: list[CurveMatch]) -> Iterator[CurveMatch]:
+        """The pool's editable matches, then (matched only once those are used up) the best
+        WIDER_POOL matches among the other curves, at the current pose."""
+        yield from editable
+        pooled = {m.index for m in editable}
+        rest = [i for i, c in enumerate(self.curves) if i not in pooled and c.kind != "bookmark"]
+        if not rest:
+            return
+        found = match_curves(
+            points,
+            [self.curves[i].world_points(self.scene.data) for i in rest],
+            closed=[self._closed[i] for i in rest],
+            weights=self.weights,
+            eye=self.eye,
+            top_k=WIDER_POOL,
+            max_energy=math.inf,
+        )
+        for f in found:
+            yield replace(f, index=rest[f.index])
 
     def blocked_by(
         self, trial: Trial, points: np.ndarray, constraints: Sequence[str]

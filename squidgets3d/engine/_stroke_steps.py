@@ -113,6 +113,7 @@ class StrokeSteps:
             disabled=ws.doc.disabled_constraints,
             eye=ws.shown.tracked_eye,
             scratch=ws.scratch,
+            weights=ws.weights("one_stroke"),
             candidates=ws.settings.synthesis_candidates,
             trial_iters=ws.settings.trial_iters,
         )

@@ -4,14 +4,16 @@ rejected only once every candidate's edit has been solved and none reaches it.""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import mujoco
 import numpy as np
 
 import scenes
 from squidgets3d.engine import Session
-from squidgets3d.engine._one_stroke import OneStrokeSearch
-from squidgets3d.engine._synthesis import reaches
+from squidgets3d.engine._one_stroke import OneStrokeSearch, chosen_first, rank
+from squidgets3d.engine._synthesis import MOTION_COST, REACH_FLOOR, REACH_SHARE, reaches
+from squidgets3d.polyline import polyline_length
 from squidgets3d.solve import solve_curve_fit
 
 EYE = np.array([2.0, -1.0, 1.6])
@@ -66,6 +68,51 @@ def test_a_stroke_no_candidate_reaches_is_tried_on_the_rest_of_the_pool() -> Non
     legs = [t for t in trials if ws.curves[t.match.index].name == "rig:right_leg"]
     assert legs and all(not reaches(t.score, stroke) for t in legs)
     assert np.array_equal(ws.scene.data.qpos, before)  # the search never moves the scene
+
+
+def test_curves_the_pool_left_out_are_solved_before_the_stroke_is_rejected() -> None:
+    """A long move can leave the curve meant out of the pool (curves nearer the stroke
+    match better). Here the pool holds only the legs' curves, whose edits cannot reach the
+    lifted handle's stroke: before rejecting it the search matches the curves left out,
+    and the handle's edit lands on it."""
+    session, stroke = lifted_handle()
+    ws = session.ws
+    pool = ws.match(stroke, "one_stroke", top_k=12, max_energy=math.inf)
+    legs = [m for m in pool if ws.curves[m.index].name in ("rig:left_leg", "rig:right_leg")]
+    assert len(legs) == 2
+
+    trials = search_of(session, candidates=1).trials(stroke, legs)
+
+    best = trials[0]
+    assert ws.curves[best.match.index].name == "rig:axe_handle"
+    assert reaches(best.score, stroke) and best.score < 5 * MM
+    tried = {ws.curves[t.match.index].name for t in trials}
+    assert {"rig:left_leg", "rig:right_leg", "rig:axe_handle"} <= tried
+    assert all(
+        not reaches(t.score, stroke) for t in trials if "leg" in ws.curves[t.match.index].name
+    )
+
+
+def test_an_edit_that_reaches_the_stroke_is_chosen_over_one_that_moves_less() -> None:
+    """The rank charges for moving the scene, so an edit that stops short of the stroke
+    but barely moves anything can outrank one that lands on it. The stroke is rejected only
+    when no edit reaches it: the one that reaches comes first."""
+    session, stroke = lifted_handle()
+    ws = session.ws
+    pool = ws.match(stroke, "one_stroke", top_k=12, max_energy=math.inf)
+    trials = search_of(session, candidates=2).trials(stroke, pool)
+    lands, short = trials[0], trials[1]
+    assert reaches(lands.score, stroke)
+    # the second edit stopped 1 cm beyond reach and moved nothing: it ranks first
+    threshold = max(REACH_SHARE * polyline_length(stroke), REACH_FLOOR)
+    short = replace(short, score=threshold + 10 * MM, motion=0.0)
+    lands = replace(lands, motion=(short.score - lands.score) / MOTION_COST + 1.0)
+    assert rank(short) < rank(lands) and not reaches(short.score, stroke)
+
+    assert chosen_first([short, lands], stroke) == [lands, short]
+    # two that reach (or two that do not) keep the rank's order
+    near = replace(short, score=lands.score)
+    assert chosen_first([lands, near], stroke) == [near, lands]
 
 
 def test_when_nothing_reaches_every_match_has_been_solved() -> None:

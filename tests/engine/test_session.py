@@ -23,7 +23,7 @@ from squidgets3d.engine import (
     Session,
     visible_curves,
 )
-from squidgets3d.engine._synthesis import synthesis_rank
+from squidgets3d.engine._synthesis import reaches, synthesis_rank
 from squidgets3d.errors import InputError
 from squidgets3d.events import ActionEvent, ControllerSample, HeadSample, Pose
 from squidgets3d.solve import solve_curve_fit
@@ -117,9 +117,10 @@ def test_one_stroke_selects_and_fits() -> None:
     names = [a.curve for a in sel.alternatives]
     assert names == [a.curve for a in record.alternates][: len(names)]
     assert "rig:axe_handle" not in names and len(set(names)) == len(names)
-    # best first by rank: the score plus the costs of coverage and of moving the scene
-    ranks = [a.rank for a in sel.alternatives]
-    assert ranks == sorted(ranks) and all(r > sel.rank for r in ranks)
+    # best first: the edits that reach the stroke, then the rest, each by rank (the score
+    # plus the costs of coverage and of moving the scene)
+    order = [(not reaches(a.score, target), a.rank) for a in sel.alternatives]
+    assert order == sorted(order) and all(a.rank > sel.rank for a in sel.alternatives)
     assert math.isclose(sel.rank, synthesis_rank(sel.score, sel.coverage, sel.motion))
     assert 0.0 < sel.motion < 1.0 and all(a.motion > 0.0 for a in sel.alternatives)
     assert record.alternates  # next candidate has somewhere to go (unsolved matches too)
