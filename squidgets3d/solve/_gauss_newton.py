@@ -383,12 +383,18 @@ class Linearizer:
         return dq
 
     def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        return self.integrate_clipped(q, dq)[0]
+
+    def integrate_clipped(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, bool]:
+        """q moved by dq (free dofs), clipped into the joint ranges; and whether any joint
+        value was clipped."""
         full = np.zeros(self.ws.nv)
         full[self.dofs] = dq
         out = self.ws.integrate(q, full)
+        raw = out.copy()
         for limits in self.limits:
             limits.clip(out)
-        return out
+        return out, not np.array_equal(out, raw)
 
 
 def _solve_gram(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -437,6 +443,12 @@ def _bounded_correction(
     return dq if bounded is None else bounded
 
 
+def _radius_capped(dq: np.ndarray, radius: float) -> np.ndarray:
+    """dq scaled down to the trust box |dq|_inf <= radius (its direction kept)."""
+    step = float(np.max(np.abs(dq))) if dq.size else 0.0
+    return dq * (radius / step) if step > radius else dq
+
+
 def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
     """Second-order correction of the trial pose q: the step's equality rows are only
     first-order exact, so the trial is moved back onto the equalities by (regularised)
@@ -457,13 +469,14 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
             break
         # smallest step in the step's own metric H (the fit's Gauss-Newton Hessian): the
         # correction moves what the fit cares least about (the arms, not the axe the
-        # curve is on); joints it would push past a limit are held there
-        lower, upper = lin.limit_box()[:2]
-        dq = _bounded_correction(lin.hessian, lin.metric, a, r, lower, upper, lin.hint)
-        step = float(np.max(np.abs(dq)))
-        if step > radius:
-            dq *= radius / step
-        q = lin.integrate(q, dq)
+        # curve is on); if it pushes a joint past a limit, it is solved again within them
+        dq = _radius_capped(_min_norm(lin.metric, a, r), radius)
+        moved, clipped = lin.integrate_clipped(q, dq)
+        if clipped:  # the workspace is still at q: its limits bound dq
+            lower, upper = lin.limit_box()[:2]
+            dq = _bounded_correction(lin.hessian, lin.metric, a, r, lower, upper, lin.hint)
+            moved = lin.integrate(q, _radius_capped(dq, radius))
+        q = moved
         updated = False
     pt = lin.at(q, updated=updated)
     if pt.inequality_violation > INEQUALITY_SLACK or not pt.equalities_within(CORRECTION_TOL):
