@@ -53,7 +53,7 @@ CORRECTION_TOL = 1e-5  # residuals below this are neither corrected nor penalise
 # clearance (non-penetration keeps 0.1 mm) and of every constraint's tolerance.
 INEQUALITY_SLACK = 1e-6
 PROJECTION_ITERS = 10
-CORRECTION_ITERS = 3  # of each kind of correction step in `_correct`
+CORRECTION_ITERS = 2
 RANK_RTOL = 1e-4
 TINY_RESIDUAL = 1e-9  # [m or rad] far below every tolerance: no row reduction to judge it
 CHOLESKY_RCOND = 1e-6  # Gram matrices better conditioned than this lose no rows to RANK_RTOL
