@@ -49,7 +49,7 @@ FINALISTS = 2
 TRIAL_ITERS = 3
 # Matches beyond the pool solved before a stroke is rejected, best first: a long move leaves
 # the curve meant far from where it is drawn, and curves nearer the stroke can fill the pool
-# (bench_one_stroke seed 0: a hand moved 10-25 cm whose outline was not among the 12 best).
+# (bench_one_stroke seed 0 has a hand moved 10-25 cm whose outline is not among the 12 best).
 WIDER_POOL = 12
 # Two edits whose poses differ by less than this [rad or m per joint value] are the same
 # edit: the second is no alternative to the first.
