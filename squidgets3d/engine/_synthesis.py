@@ -199,7 +199,7 @@ def _floats(points: np.ndarray) -> np.ndarray:
     return floats
 
 
-def synthesis_rank(score: float, coverage: float, motion: float = 0.0) -> float:
+def synthesis_rank(score: float, coverage: float, motion: float) -> float:
     """[m] what the choice minimises: the score, plus COVERAGE_PENALTY for the share of the
     curve the correspondence leaves out (an edit that accounts for all of a curve explains
     the stroke better than one that moves only part of a longer one onto it), plus

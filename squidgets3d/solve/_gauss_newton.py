@@ -383,18 +383,24 @@ class Linearizer:
         return dq
 
     def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        return self.integrate_clipped(q, dq)[0]
+        out = self._moved(q, dq)
+        for limits in self.limits:
+            limits.clip(out)
+        return out
 
     def integrate_clipped(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, bool]:
-        """q moved by dq (free dofs), clipped into the joint ranges; and whether any joint
-        value was clipped."""
-        full = np.zeros(self.ws.nv)
-        full[self.dofs] = dq
-        out = self.ws.integrate(q, full)
+        """`integrate`, and whether a joint limit clipped the result."""
+        out = self._moved(q, dq)
         raw = out.copy()
         for limits in self.limits:
             limits.clip(out)
         return out, not np.array_equal(out, raw)
+
+    def _moved(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """q moved by dq on the free dofs (`mj_integratePos`), not clipped."""
+        full = np.zeros(self.ws.nv)
+        full[self.dofs] = dq
+        return self.ws.integrate(q, full)
 
 
 def _solve_gram(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -420,27 +426,27 @@ def _min_norm(metric: np.ndarray, a: np.ndarray, r: np.ndarray) -> np.ndarray:
     return out
 
 
-def _bounded_correction(
+def _within_limits(
+    plain: np.ndarray,
     hessian: np.ndarray,
-    metric: np.ndarray,
     a: np.ndarray,
     r: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,
     hint: _ReduceHint | None = None,
 ) -> np.ndarray:
-    """`_min_norm` kept within lower <= dq <= upper (the joint limits): the same
-    smallest step in H (`metric` its Cholesky factor), solved as a QP on the residual rows
-    alone when the plain step crosses a bound. Clipped at a limit in `integrate`, the plain
-    step leaves the equalities open, and they then cost projection QPs at the trial, each
-    a full linearisation."""
-    dq = _min_norm(metric, a, r)
-    if np.all(dq >= lower) and np.all(dq <= upper):
-        return dq
+    """The `_min_norm` step `plain` kept within lower <= dq <= upper (the joint limits):
+    itself when it is inside, else the smallest step in the same metric (`hessian`) that
+    closes r + a dq = 0 within them, a QP on the residual rows alone. Clipped at a limit in
+    `integrate`, the plain step leaves the equalities open, and they then cost projection
+    QPs at the trial, each a full linearisation."""
+    if np.all(plain >= lower) and np.all(plain <= upper):
+        return plain
     rows, rhs = _reduce(a, r, hint)[:2]
-    none = np.zeros((0, dq.size))
-    bounded, _ = solve_step(hessian, np.zeros(dq.size), rows, rhs, none, none[:, 0], lower, upper)
-    return dq if bounded is None else bounded
+    none = np.zeros((0, plain.size))
+    zero = np.zeros(plain.size)
+    bounded, _ = solve_step(hessian, zero, rows, rhs, none, zero[:0], lower, upper)
+    return plain if bounded is None else bounded
 
 
 def _radius_capped(dq: np.ndarray, radius: float) -> np.ndarray:
@@ -455,7 +461,7 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
     minimum-norm steps on the constraint rows at the trial (at most CORRECTION_ITERS),
     so the merit judges the step and not its curvature error (the Maratos effect). Each
     costs the kinematics and the constraint rows only; the corrected pose is then
-    linearised once. The steps keep to the joint limits (`_bounded_correction`). If an
+    linearised once. The steps keep to the joint limits (`_within_limits`). If an
     inequality other than a joint limit is violated, or the steps did not close the
     equalities (the limits in the way, or the rows too curved), the correction continues
     with projection QPs at the trial (which keep every inequality row)."""
@@ -470,11 +476,11 @@ def _correct(lin: Linearizer, q: np.ndarray, radius: float) -> _Point:
         # smallest step in the step's own metric H (the fit's Gauss-Newton Hessian): the
         # correction moves what the fit cares least about (the arms, not the axe the
         # curve is on); if it pushes a joint past a limit, it is solved again within them
-        dq = _radius_capped(_min_norm(lin.metric, a, r), radius)
-        moved, clipped = lin.integrate_clipped(q, dq)
+        plain = _min_norm(lin.metric, a, r)
+        moved, clipped = lin.integrate_clipped(q, _radius_capped(plain, radius))
         if clipped:  # the workspace is still at q: its limits bound dq
             lower, upper = lin.limit_box()[:2]
-            dq = _bounded_correction(lin.hessian, lin.metric, a, r, lower, upper, lin.hint)
+            dq = _within_limits(plain, lin.hessian, a, r, lower, upper, lin.hint)
             moved = lin.integrate(q, _radius_capped(dq, radius))
         q = moved
         updated = False

@@ -115,8 +115,8 @@ def test_sliding_along_a_straight_stroke_does_not_win_by_claiming_less() -> None
     curve_length, stroke = 0.73, line(0.63, 40, 0.05)
     centred = line(curve_length, 4, 0.05 - 0.05)
     slid = line(curve_length, 4, 0.05)
-    whole = synthesis_rank(synthesis_score(centred, False, np.arange(4), stroke, 0.0), 1.0)
-    part = synthesis_rank(synthesis_score(slid, False, np.arange(3), stroke, 0.0), 2 / 3)
+    whole = synthesis_rank(synthesis_score(centred, False, np.arange(4), stroke, 0.0), 1.0, 0.0)
+    part = synthesis_rank(synthesis_score(slid, False, np.arange(3), stroke, 0.0), 2 / 3, 0.0)
     assert whole < part
 
 
@@ -183,9 +183,9 @@ def test_reach_is_relative_to_the_stroke_with_a_floor(length: float, score: floa
 
 @given(score=st.floats(0.0, 0.2), coverage=st.floats(0.0, 1.0))
 def test_the_rank_adds_at_most_the_coverage_penalty(score: float, coverage: float) -> None:
-    ranked = synthesis_rank(score, coverage)
+    ranked = synthesis_rank(score, coverage, 0.0)
     assert score <= ranked <= score + COVERAGE_PENALTY
-    assert synthesis_rank(score, 1.0) == score
+    assert synthesis_rank(score, 1.0, 0.0) == score
 
 
 @given(
@@ -202,7 +202,9 @@ def test_of_two_edits_that_fit_alike_the_one_moving_less_ranks_first(
     lazy = synthesis_rank(score, coverage, motion)
     busy = synthesis_rank(score, coverage, motion + more)
     assert math.isclose(busy - lazy, MOTION_COST * more, rel_tol=1e-9, abs_tol=1e-12)
-    assert math.isclose(lazy - synthesis_rank(score, coverage), MOTION_COST * motion, abs_tol=1e-12)
+    assert math.isclose(
+        lazy - synthesis_rank(score, coverage, 0.0), MOTION_COST * motion, abs_tol=1e-12
+    )
 
 
 def test_a_closer_fit_still_beats_moving_less() -> None:

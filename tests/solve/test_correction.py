@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.linalg import lapack
 
-from squidgets3d.solve._gauss_newton import _bounded_correction, _min_norm
+from squidgets3d.solve._gauss_newton import _min_norm, _within_limits
 
 
 def _problem(seed: int, n: int, m: int) -> tuple[np.ndarray, ...]:
@@ -42,7 +42,7 @@ def test_the_step_closes_the_rows_within_the_bounds_and_is_the_smallest(
 ) -> None:
     m = min(m, n - 1)
     hessian, a, r, lower, upper, inside = _problem(seed, n, m)
-    dq = _bounded_correction(hessian, _metric(hessian), a, r, lower, upper)
+    dq = _within_limits(_min_norm(_metric(hessian), a, r), hessian, a, r, lower, upper)
     # daqp's tolerances: rows and bounds to 1e-9, the objective no larger than a
     # feasible step's (the given one) beyond rounding
     np.testing.assert_allclose(a @ dq, -r, atol=1e-9)
@@ -58,7 +58,7 @@ def test_a_step_inside_the_bounds_is_the_plain_minimum_norm_step(seed: int, n: i
     unbounded = np.full(n, np.inf)
     plain = _min_norm(metric, a, r)
     np.testing.assert_array_equal(
-        _bounded_correction(hessian, metric, a, r, -unbounded, unbounded), plain
+        _within_limits(plain, hessian, a, r, -unbounded, unbounded), plain
     )
     # the plain step is the H-smallest that closes the row: H dq lies in the row space
     np.testing.assert_allclose(a @ plain, -r, atol=1e-10)
@@ -76,5 +76,5 @@ def test_a_dof_the_plain_step_pushes_past_its_limit_is_held_at_it() -> None:
     upper = np.array([0.1, np.inf])
     plain = _min_norm(_metric(hessian), a, r)
     assert plain[0] > upper[0]  # the plain step crosses the limit
-    dq = _bounded_correction(hessian, _metric(hessian), a, r, lower, upper)
+    dq = _within_limits(plain, hessian, a, r, lower, upper)
     np.testing.assert_allclose(dq, [0.1, 0.3], atol=1e-9)
